@@ -50,3 +50,16 @@ class SimulationError(DualarmError):
 
 class RenderUnavailableError(DualarmError):
     """No OpenGL context could be created for offscreen rendering."""
+
+
+class PluginError(DualarmError):
+    """A plugin string (optimizer or controller) cannot be used.
+
+    Args:
+        spec: The name or ``module:attribute`` string as the user gave it.
+        message: What is wrong and what was expected.
+    """
+
+    def __init__(self, spec: str, message: str) -> None:
+        self.spec = spec
+        super().__init__(f"{spec}: {message}")
