@@ -1,5 +1,5 @@
 # GA parameters of paper §5.2; Newton of eq (12); feature selection of eq (13).
-algorithm: improved             # sga | esga | improved | gradient
+algorithm: improved             # sga | esga | improved | gradient | cma | module:attribute (a plugin)
 scheme: 1                       # eq (13): 1 (0.5, 1), 2 (0.45, 0.9), 3 (0, 0)
 population_size: 30
 generations: 100
@@ -17,3 +17,8 @@ gradient:
   starts: 4
   max_iterations: 300
   tolerance: 1.0e-10
+cma:                            # CMA-ES (pycma), beyond the paper
+  sigma0: 0.3                   # initial step in z, x = lo + (hi - lo)(1 + sin z)/2
+  population_size: 30
+evaluation_budget: 75000        # per trial, for CMA-ES and plugged-in optimizers
+settings: {}                    # handed to a plugged-in optimizer as its settings mapping

@@ -7,9 +7,10 @@ trial, one closed-loop simulation) is keyed by the SHA-256 of the canonical JSON
 * the resolved config the work reads (pydantic models dumped in JSON mode; arrays by
   dtype, shape and the digest of their bytes),
 * its seed (an ``int`` or a ``numpy.random.SeedSequence``: entropy and spawn key),
-* the package version and a digest of the source and model files of the parts of the
-  package that compute it (each stage lists them beside its key), so an edited
-  algorithm never reuses results of the old one, while an edit elsewhere keeps them.
+* the package version and a digest of the source files of the modules that compute it,
+  found by following their imports (:func:`code_fingerprint`), and of the model files,
+  so an edited algorithm never reuses results of the old one, while an edit elsewhere
+  keeps them.
 
 What decides *where* or *how* the work runs (jobs, scheduler, output folder, labels)
 is not part of the key. Entries are pickles written through a temporary file and
@@ -24,7 +25,10 @@ written by this tool: point it only at folders you own.
 
 from __future__ import annotations
 
+import ast
+import dataclasses
 import hashlib
+import importlib.util
 import json
 import logging
 import os
@@ -35,7 +39,6 @@ from pathlib import Path
 from typing import Any, NamedTuple
 
 import numpy as np
-from pydantic import BaseModel
 
 import dualarm_cli
 
@@ -44,8 +47,7 @@ log = logging.getLogger(__name__)
 CACHE_ENV = "DUALARM_CACHE"
 DEFAULT_DIR = Path("results/.cache")
 OFF_VALUES = frozenset({"off", "none", "no", "false", "0", "disable", "disabled"})
-#: Files whose content is part of every key (the algorithms and the robot model).
-SOURCE_PATTERNS = ("*.py", "*.xml")
+PACKAGE = "dualarm_cli"
 
 
 class CacheKey(NamedTuple):
@@ -57,8 +59,10 @@ class CacheKey(NamedTuple):
 
 def _encode(obj: Any) -> Any:
     """JSON form of the values configs and tasks hold (used by :func:`canonical_json`)."""
-    if isinstance(obj, BaseModel):
+    if hasattr(obj, "model_dump"):  # a pydantic model, without importing pydantic here
         return obj.model_dump(mode="json")
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        return dataclasses.asdict(obj)
     if isinstance(obj, np.random.SeedSequence):
         return {"entropy": obj.entropy, "spawn_key": list(obj.spawn_key)}
     if isinstance(obj, np.ndarray):
@@ -82,25 +86,77 @@ def canonical_json(obj: Any) -> str:
     return json.dumps(obj, sort_keys=True, separators=(",", ":"), default=_encode)
 
 
-@lru_cache(maxsize=16)
-def source_fingerprint(parts: tuple[str, ...] = ("",)) -> str:
-    """SHA-256 over the ``*.py`` and ``*.xml`` files of some parts of the package.
+def module_files(modules: tuple[str, ...]) -> list[Path]:
+    """Source files of ``modules`` and of every package module they import, transitively.
+
+    The import graph is read from the sources (``ast``), not from ``sys.modules``, so it is
+    the same in every process; a new module that the code imports enters the key without
+    anyone listing it. Modules outside the package (a plugin's) contribute their own file
+    only. The package's model files (``*.xml``) are always included: every stage loads one.
 
     Args:
-        parts: Sub-folders or files relative to the package (``"optimize"``,
-            ``"config/optimize.py"``); ``""`` is the whole package.
+        modules: Dotted module names, e.g. ``("dualarm_cli.pipeline.trials",)``.
     """
     root = Path(dualarm_cli.__file__).resolve().parent
-    files: set[Path] = set()
-    for part in parts:
-        base = root / part
-        if base.is_file():
-            files.add(base)
-        else:
-            files.update(p for pattern in SOURCE_PATTERNS for p in base.rglob(pattern))
+    files: set[Path] = set(root.rglob("*.xml"))
+    seen: set[str] = set()
+    todo = list(modules)
+    while todo:
+        name = todo.pop()
+        if name in seen:
+            continue
+        seen.add(name)
+        parent = name.rpartition(".")[0]
+        if parent:
+            todo.append(parent)  # importing a.b.c runs a/__init__ and a/b/__init__ first
+        path = _module_file(name)
+        if path is None:
+            continue
+        files.add(path)
+        if name.split(".")[0] != PACKAGE:
+            continue  # a plugin's own file, not its dependencies
+        package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+        todo.extend(_package_imports(path, package))
+    return sorted(files)
+
+
+def _module_file(name: str) -> Path | None:
+    try:
+        spec = importlib.util.find_spec(name)
+    except (ImportError, ValueError):
+        return None
+    if spec is None or not spec.origin or not spec.origin.endswith(".py"):
+        return None
+    return Path(spec.origin).resolve()
+
+
+def _package_imports(path: Path, package: str) -> list[str]:
+    """Names of the package modules imported by one source file (absolute and relative)."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    out: list[str] = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            out += [a.name for a in node.names if a.name.split(".")[0] == PACKAGE]
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")
+                base = base[: len(base) - node.level + 1]
+                mod = ".".join([*base, node.module] if node.module else base)
+            else:
+                mod = node.module or ""
+            if mod.split(".")[0] != PACKAGE:
+                continue
+            out.append(mod)
+            out += [f"{mod}.{a.name}" for a in node.names]  # submodules imported by name
+    return out
+
+
+@lru_cache(maxsize=64)
+def code_fingerprint(modules: tuple[str, ...]) -> str:
+    """SHA-256 over the files of :func:`module_files` (paths relative to their roots)."""
     digest = hashlib.sha256()
-    for path in sorted(files):
-        digest.update(str(path.relative_to(root)).encode())
+    for path in module_files(modules):
+        digest.update(path.name.encode())
         digest.update(b"\0")
         digest.update(path.read_bytes())
         digest.update(b"\0")
@@ -112,15 +168,15 @@ def file_digest(path: Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
 
-def make_key(stage: str, task: Any, seed: Any, sources: tuple[str, ...] = ("",)) -> CacheKey:
+def make_key(stage: str, task: Any, seed: Any, code: tuple[str, ...] = (PACKAGE,)) -> CacheKey:
     """Key of one unit of work.
 
     Args:
         stage: Kind of work, e.g. ``optimize.trial``; also the entry's sub-folder.
         task: Everything the work reads (models, arrays, numbers, mappings of them).
         seed: Its random seed (``int``, ``SeedSequence`` or ``None``).
-        sources: The parts of the package whose code computes it
-            (:func:`source_fingerprint`); default the whole package.
+        code: The modules that compute it (:func:`code_fingerprint` follows their
+            imports); default the package's ``__init__`` alone.
 
     Returns:
         The stage and the hex SHA-256 of the canonical JSON of all of it.
@@ -130,7 +186,7 @@ def make_key(stage: str, task: Any, seed: Any, sources: tuple[str, ...] = ("",))
         "task": task,
         "seed": seed,
         "version": dualarm_cli.__version__,
-        "source": source_fingerprint(tuple(sources)),
+        "source": code_fingerprint(tuple(code)),
     }
     return CacheKey(stage, hashlib.sha256(canonical_json(payload).encode()).hexdigest())
 

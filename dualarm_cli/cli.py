@@ -26,7 +26,15 @@ app = typer.Typer(
 err_console = Console(stderr=True)
 out_console = Console()
 
-ConfigOpt = Annotated[Path | None, typer.Option("--config", "-c", help="Experiment YAML.")]
+ConfigOpt = Annotated[
+    Path | None,
+    typer.Option(
+        "--config",
+        "-c",
+        help="Experiment YAML (default: the stage's file of the package's experiments/, "
+        "see `dualarm config show STAGE`).",
+    ),
+]
 SetOpt = Annotated[
     list[str] | None, typer.Option("--set", help="Override: dotted.key=value (repeatable).")
 ]
@@ -74,7 +82,11 @@ def run_guarded(fn: Callable[[], dict | None], quiet: bool) -> None:
 
 
 def _config_path(config: Path | None, stage: str) -> Path:
-    return config if config is not None else Path("experiments") / f"{stage}.yaml"
+    if config is not None:
+        return config
+    from dualarm_cli.resources import experiment_path
+
+    return experiment_path(stage)
 
 
 @app.command()
@@ -98,7 +110,13 @@ def optimize(
     set_: SetOpt = None,
     out: OutOpt = None,
     quiet: QuietOpt = False,
-    algorithm: Annotated[str | None, typer.Option(help="sga | esga | improved | gradient")] = None,
+    algorithm: Annotated[
+        str | None,
+        typer.Option(
+            help="sga | esga | improved | gradient | cma, an entry point of "
+            "dualarm.optimizers, or module:attribute (a plugin)."
+        ),
+    ] = None,
     scheme: Annotated[
         int | None, typer.Option(help="Feature-selection scheme of eq (13): 1, 2 or 3.")
     ] = None,
@@ -227,8 +245,11 @@ def reproduce(
     ] = "full",
     results: Annotated[Path, typer.Option("--results", help="Results folder.")] = Path("results"),
     experiments: Annotated[
-        Path, typer.Option("--experiments", help="Folder of the experiment files.")
-    ] = Path("experiments"),
+        Path | None,
+        typer.Option(
+            "--experiments", help="Folder of the experiment files (default: the package's)."
+        ),
+    ] = None,
     only: Annotated[
         list[str] | None, typer.Option(help="Run only these steps (repeatable).")
     ] = None,
@@ -256,6 +277,59 @@ def report(
             out_console.print(f"wrote {path}", markup=False, highlight=False)
 
     run_guarded(_run, quiet)
+
+
+config_app = typer.Typer(
+    add_completion=False, no_args_is_help=True, help="Show or copy the default configs."
+)
+app.add_typer(config_app, name="config")
+StageArg = Annotated[
+    str,
+    typer.Argument(help="plan | optimize | table1 | table2 | control | transport | sweep"),
+]
+
+
+@config_app.command("show")
+def config_show(stage: StageArg, set_: SetOpt = None, config: ConfigOpt = None) -> None:
+    """Prints the fully resolved config of a stage (its default experiment, or --config)."""
+
+    def _run() -> None:
+        from dualarm_cli.config.base import dump_resolved, load_config
+        from dualarm_cli.resources import STAGES, default_config
+
+        if config is None:
+            cfg = default_config(stage, set_ or [])
+        else:
+            import importlib
+
+            if stage not in STAGES:
+                raise DualarmError(f"unknown stage {stage!r}; stages are: {', '.join(STAGES)}")
+            module, _, name = STAGES[stage][1].partition(":")
+            model = getattr(importlib.import_module(module), name)
+            cfg = load_config(model, config, set_ or [])
+        out_console.print(dump_resolved(cfg), markup=False, highlight=False, end="")
+
+    run_guarded(_run, True)
+
+
+@config_app.command("init")
+def config_init(
+    dest: Annotated[Path, typer.Argument(help="Folder to write configs/ and experiments/ into.")],
+) -> None:
+    """Writes the default configs/ and experiments/ YAML files into DEST for editing."""
+
+    def _run() -> None:
+        from dualarm_cli.resources import write_defaults
+
+        written = write_defaults(dest)
+        out_console.print(
+            f"wrote {len(written)} files into {dest} (configs/, experiments/); run e.g. "
+            f"dualarm plan --config {dest / 'experiments' / 'plan.yaml'}",
+            markup=False,
+            highlight=False,
+        )
+
+    run_guarded(_run, True)
 
 
 def main() -> None:  # pragma: no cover - console entry for python -m

@@ -25,6 +25,9 @@ class ConfigError(DualarmError):
         where = f"{self.file}: {field}: " if field else f"{self.file}: "
         super().__init__(where + message)
 
+    def __reduce__(self):  # rebuilt from its fields when it crosses a process boundary
+        return (type(self), (self.file, self.field, self.message))
+
 
 class ModelError(DualarmError):
     """The robot model cannot be loaded, or a name in it does not exist."""
@@ -61,5 +64,8 @@ class PluginError(DualarmError):
     """
 
     def __init__(self, spec: str, message: str) -> None:
-        self.spec = spec
+        self.spec, self.message = spec, message
         super().__init__(f"{spec}: {message}")
+
+    def __reduce__(self):  # rebuilt from its fields when it crosses a process boundary
+        return (type(self), (self.spec, self.message))

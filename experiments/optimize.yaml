@@ -1,4 +1,4 @@
-# dualarm optimize: the improved algorithm (paper §3.2), with the gradient and toppra references.
+# dualarm optimize: the improved algorithm (paper §3.2), with the gradient, CMA-ES and toppra references.
 robot: ../configs/robot.yaml
 planner: ../configs/planner.yaml
 trajectory: ../configs/trajectory.yaml
@@ -10,5 +10,6 @@ experiment:
   jobs: 2
 references:
   gradient: true
+  cma: true
   toppra: true
 seed: 0

@@ -12,6 +12,7 @@ experiment:
   jobs: 2
 references:
   gradient: false    # the sweep table holds GA trials only
+  cma: false
   toppra: false
 seed: 0
 sweep:

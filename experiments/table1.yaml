@@ -16,5 +16,6 @@ experiment:
     - {label: improved (minimize), algorithm: improved, scheme: 1, newton_mode: minimize}
 references:
   gradient: true
+  cma: true
   toppra: true
 seed: 0

@@ -18,5 +18,6 @@ experiment:
     - {label: scheme 3 (minimize), algorithm: improved, scheme: 3, newton_mode: minimize}
 references:
   gradient: true
+  cma: true
   toppra: true
 seed: 0

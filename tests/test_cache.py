@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from optimize_support import make_task
 from table_support import differences
 from typer.testing import CliRunner
 
@@ -21,11 +22,12 @@ from dualarm_cli.cache import ResultCache, make_key
 from dualarm_cli.cli import app
 from dualarm_cli.config.base import load_config
 from dualarm_cli.config.control import ControlStageConfig
-from dualarm_cli.config.optimize import OptimizerConfig, OptimizeStageConfig, TrajectoryConfig
-from dualarm_cli.optimize import executor
-from dualarm_cli.optimize.executor import TrialTask, trial_key, trial_seeds
+from dualarm_cli.config.optimize import OptimizeStageConfig
 from dualarm_cli.pipeline import control as control_stage
+from dualarm_cli.pipeline import trials as executor
 from dualarm_cli.pipeline.optimize import build_tasks
+from dualarm_cli.pipeline.trials import TrialTask, trial_key, trial_seeds
+from dualarm_cli.trajectory.fitness import FitnessSettings
 
 pytest_plugins = ["optimize_support"]
 ROOT = Path(__file__).resolve().parents[1]
@@ -47,20 +49,22 @@ OPTIMIZE = [
     "references.gradient=false",
     "--set",
     "references.toppra=false",
+    "--set",
+    "references.cma=false",
     "--quiet",
 ]
 
 
 def task(waypoints, seed=None, **optimizer) -> TrialTask:
-    opt = OptimizerConfig(**{"population_size": 8, "generations": 3, **optimizer})
-    return TrialTask("x", 0, opt, TrajectoryConfig(), waypoints, seed or trial_seeds(0, 1)[0])
+    return make_task(waypoints, seed=seed, **optimizer)
 
 
 FIXED_TASK = """
 import numpy as np
-from dualarm_cli.config.optimize import OptimizerConfig, TrajectoryConfig
-from dualarm_cli.optimize.executor import TrialTask, trial_key, trial_seeds
-t = TrialTask("x", 0, OptimizerConfig(generations=3), TrajectoryConfig(),
+from dualarm_cli.optimize.params import GAParams
+from dualarm_cli.pipeline.trials import TrialTask, trial_key, trial_seeds
+from dualarm_cli.trajectory.fitness import FitnessSettings
+t = TrialTask("x", 0, "improved", GAParams(generations=3).as_dict(), FitnessSettings(),
               np.linspace(0.0, 1.0, 357).reshape(51, 7), trial_seeds(0, 1)[0])
 """
 
@@ -87,40 +91,52 @@ def test_key_changes_with_any_config_value_the_seed_or_the_waypoints(waypoints):
     wp[7, 1] = np.nextafter(wp[7, 1], 1.0)
     changed = [
         trial_key(task(waypoints, generations=4)),
-        trial_key(task(waypoints, scheme=2)),
+        trial_key(task(waypoints, feature_probabilities=(0.45, 0.9))),
         trial_key(task(waypoints, seed=trial_seeds(0, 2)[1])),
         trial_key(task(waypoints, seed=trial_seeds(1, 1)[0])),
         trial_key(task(wp)),
-        trial_key(dataclasses.replace(task(waypoints), trajectory=TrajectoryConfig(weight_jerk=2))),
+        trial_key(dataclasses.replace(task(waypoints), fitness=FitnessSettings(weight_jerk=2))),
     ]
     assert len({base, *changed}) == 1 + len(changed)
 
 
-def test_key_follows_the_code_of_the_listed_parts_only(tmp_path, monkeypatch):
-    import types
-
+def test_key_follows_the_code_the_work_imports(tmp_path, monkeypatch):
+    """A module the work imports (even one added later) is in the key; others are not."""
     from dualarm_cli import cache as cache_module
 
-    (tmp_path / "optimize").mkdir()
-    (tmp_path / "__init__.py").write_text("")
-    (tmp_path / "optimize" / "ga.py").write_text("x = 1\n")
-    (tmp_path / "transport.py").write_text("y = 1\n")
+    pkg = tmp_path / "dualarm_cli"
+    (pkg / "optimize").mkdir(parents=True)
+    (pkg / "__init__.py").write_text("")
+    (pkg / "optimize" / "__init__.py").write_text("")
+    (pkg / "optimize" / "ga.py").write_text("from dualarm_cli.optimize import ops\n")
+    (pkg / "optimize" / "ops.py").write_text("x = 1\n")
+    (pkg / "transport.py").write_text("y = 1\n")
     monkeypatch.setattr(
         cache_module,
         "dualarm_cli",
-        types.SimpleNamespace(__file__=str(tmp_path / "__init__.py"), __version__="0"),
+        type("M", (), {"__file__": str(pkg / "__init__.py"), "__version__": "0"}),
     )
+    monkeypatch.syspath_prepend(str(tmp_path))
+    for name in [n for n in sys.modules if n.split(".")[0] == "dualarm_cli"]:
+        monkeypatch.delitem(sys.modules, name)
 
     def key():
-        cache_module.source_fingerprint.cache_clear()
-        return make_key("s", {}, 0, ("optimize",))
+        cache_module.code_fingerprint.cache_clear()
+        return make_key("s", {}, 0, ("dualarm_cli.optimize.ga",))
 
     before = key()
-    (tmp_path / "transport.py").write_text("y = 2\n")
+    (pkg / "transport.py").write_text("y = 2\n")
     assert key() == before
-    (tmp_path / "optimize" / "ga.py").write_text("x = 2\n")
-    assert key() != before
-    cache_module.source_fingerprint.cache_clear()
+    (pkg / "optimize" / "ops.py").write_text("x = 2\n")
+    changed = key()
+    assert changed != before
+    (pkg / "optimize" / "new.py").write_text("z = 1\n")
+    assert key() == changed  # not imported yet
+    (pkg / "optimize" / "ops.py").write_text("from dualarm_cli.optimize.new import z\n")
+    with_new = key()
+    (pkg / "optimize" / "new.py").write_text("z = 2\n")
+    assert key() != with_new
+    cache_module.code_fingerprint.cache_clear()
 
 
 def test_keys_do_not_depend_on_jobs(waypoints):

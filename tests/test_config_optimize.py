@@ -25,9 +25,10 @@ def test_shipped_experiments_load(name):
 def test_schemes_and_mutation_schedule():
     assert OptimizerConfig(scheme=2).probabilities == (0.45, 0.9)
     assert OptimizerConfig(scheme=3).probabilities == (0.0, 0.0)
-    cfg = OptimizerConfig()
-    assert cfg.mutation_probability(0) == 0.2
-    assert cfg.mutation_probability(100) == pytest.approx(0.001)
+    params = OptimizerConfig().to_params()
+    assert params.mutation_probability(0) == 0.2
+    assert params.mutation_probability(100) == pytest.approx(0.001)
+    assert OptimizerConfig(scheme=2).to_params().probabilities == (0.45, 0.9)
 
 
 BAD = [

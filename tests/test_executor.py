@@ -5,20 +5,17 @@ from __future__ import annotations
 from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
+from optimize_support import make_task
 
-from dualarm_cli.config.optimize import OptimizerConfig, TrajectoryConfig
-from dualarm_cli.optimize.executor import InlineExecutor, TrialTask, run_trials, trial_seeds
+from dualarm_cli.pipeline.trials import InlineExecutor, run_trials, trial_seeds
 
 pytest_plugins = ["optimize_support"]
 
 
 def tasks(waypoints):
     seeds = trial_seeds(5, 2)
-    opt = OptimizerConfig(population_size=8, generations=4)
     return [
-        TrialTask(
-            a, t, opt.model_copy(update={"algorithm": a}), TrajectoryConfig(), waypoints, seeds[t]
-        )
+        make_task(waypoints, a, a, t, seeds[t], generations=4)
         for a in ("esga", "improved")
         for t in range(2)
     ]

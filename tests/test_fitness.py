@@ -9,9 +9,8 @@ import pytest
 from scipy.integrate import quad
 from scipy.interpolate import make_interp_spline
 
-from dualarm_cli.config.optimize import TrajectoryConfig
 from dualarm_cli.errors import DualarmError
-from dualarm_cli.trajectory.fitness import make_fitness, sample_fractions
+from dualarm_cli.trajectory.fitness import FitnessSettings, make_fitness, sample_fractions
 
 pytest_plugins = ["optimize_support"]
 
@@ -50,7 +49,7 @@ def test_batch_equals_single(fitness):
 
 
 def test_static_joints_leave_fitness_unchanged(waypoints, fitness):
-    every = make_fitness(waypoints, TrajectoryConfig(static_joint_tolerance_rad=0.0))
+    every = make_fitness(waypoints, FitnessSettings(static_joint_tolerance_rad=0.0))
     assert len(every.moving) == 7 and len(fitness.moving) == 3
     h = np.random.default_rng(2).uniform(0.05, 1.0, (4, 50))
     assert np.allclose(every(h), fitness(h), rtol=1e-12)
@@ -58,8 +57,8 @@ def test_static_joints_leave_fitness_unchanged(waypoints, fitness):
 
 def test_weights_from_config(waypoints):
     h = np.random.default_rng(3).uniform(0.05, 0.2, 50)
-    base = make_fitness(waypoints, TrajectoryConfig()).parts(h)
-    cfg = TrajectoryConfig(weight_time=2, weight_jerk=3, weight_velocity=4, weight_acceleration=5)
+    base = make_fitness(waypoints, FitnessSettings()).parts(h)
+    cfg = FitnessSettings(weight_time=2, weight_jerk=3, weight_velocity=4, weight_acceleration=5)
     total = make_fitness(waypoints, cfg)(h)
     expect = (
         2 * base.t_f**2
@@ -82,7 +81,7 @@ def test_peaks_include_all_joints(fitness):
 
 def test_bad_waypoints():
     with pytest.raises(DualarmError):
-        make_fitness(np.zeros((5, 3)), TrajectoryConfig())
+        make_fitness(np.zeros((5, 3)), FitnessSettings())
     with pytest.raises(DualarmError):
-        make_fitness(np.zeros(5), TrajectoryConfig())
-    assert dataclasses.is_dataclass(make_fitness(np.eye(4), TrajectoryConfig()))
+        make_fitness(np.zeros(5), FitnessSettings())
+    assert dataclasses.is_dataclass(make_fitness(np.eye(4), FitnessSettings()))

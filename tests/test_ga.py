@@ -5,13 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from dualarm_cli.config.optimize import OptimizerConfig
 from dualarm_cli.optimize import esga, improved, sga
+from dualarm_cli.optimize.params import GAParams
 from dualarm_cli.optimize.result import Bounds
 
 pytest_plugins = ["optimize_support"]
 
-SMALL = OptimizerConfig(population_size=10, generations=8)
+SMALL = GAParams(population_size=10, generations=8)
 
 
 @pytest.mark.parametrize("algorithm", [sga, esga, improved])
@@ -35,7 +35,7 @@ def test_elitism_keeps_the_best(fitness, algorithm):
 
 @pytest.mark.slow
 def test_paper_ordering_on_one_trial(fitness):
-    cfg = OptimizerConfig(generations=40)
+    cfg = GAParams(generations=40)
     b = Bounds.uniform(50, 0.05, 1.0)
     f = {
         a.__name__: a(fitness, b, cfg, np.random.default_rng(1)).best_fitness

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from dualarm_cli.config.optimize import GradientConfig, OptimizerConfig
 from dualarm_cli.optimize.feasible import make_feasible
 from dualarm_cli.optimize.gradient import gradient
+from dualarm_cli.optimize.params import GradientParams
 from dualarm_cli.optimize.result import Bounds
 from dualarm_cli.optimize.toppra_bound import time_optimal_duration
 
@@ -14,7 +14,7 @@ pytest_plugins = ["optimize_support"]
 
 
 def test_gradient_is_deterministic_and_good(fitness):
-    cfg = OptimizerConfig(gradient=GradientConfig(starts=2, max_iterations=150))
+    cfg = GradientParams(starts=2, max_iterations=150)
     b = Bounds.uniform(50, 0.05, 1.0)
     r1, r2 = gradient(fitness, b, cfg), gradient(fitness, b, cfg, np.random.default_rng(9))
     assert r1.best_fitness == r2.best_fitness

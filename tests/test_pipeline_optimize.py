@@ -11,10 +11,9 @@ import pytest
 from typer.testing import CliRunner
 
 from dualarm_cli.cli import app
-from dualarm_cli.config.optimize import TrajectoryConfig
 from dualarm_cli.config.plan import PlanStageConfig
 from dualarm_cli.pipeline.plan import compute_plan
-from dualarm_cli.trajectory.fitness import make_fitness
+from dualarm_cli.trajectory.fitness import FitnessSettings, make_fitness
 
 ROOT = Path(__file__).resolve().parents[1]
 runner = CliRunner()
@@ -29,6 +28,8 @@ SMALL = [
     "optimizer.gradient.max_iterations=60",
     "--set",
     "references.toppra_grid_points=100",
+    "--set",
+    "optimizer.evaluation_budget=600",
     "--quiet",
 ]
 
@@ -73,8 +74,10 @@ def test_table1_outputs(table1):
     ):
         assert (table1 / name).is_file(), name
     t1 = pd.read_csv(table1 / "table1.csv")
-    assert set(t1["run"]) == {"improved", "ESGA", "SGA", "improved (minimize)"}
+    paper_runs = {"improved", "ESGA", "SGA", "improved (minimize)"}
+    assert set(t1["run"]) == paper_runs | {"gradient (reference)", "cma-es (reference)"}
     assert t1.loc[t1["run"] == "SGA", "paper_best_fitness"].tolist() == [446.0, 477.3]
+    assert t1.loc[~t1["run"].isin(paper_runs), "paper_best_fitness"].isna().all()
     summary = json.loads((table1 / "summary.json").read_text())
     for key in (
         "best_fitness",
@@ -84,6 +87,7 @@ def test_table1_outputs(table1):
         "acceleration_penalty",
         "peaks_figure_sampling",
         "gradient",
+        "cma",
         "toppra",
     ):
         assert key in summary
@@ -94,7 +98,7 @@ def test_reported_trajectory_meets_limits_on_denser_sampling(table1):
     h = pd.read_csv(table1 / "best_intervals.csv")["interval_s"].to_numpy()
     assert h.shape == (50,)
     q = compute_plan(PlanStageConfig()).waypoints.q_left
-    fit = make_fitness(q, TrajectoryConfig(static_joint_tolerance_rad=0.0))
+    fit = make_fitness(q, FitnessSettings(static_joint_tolerance_rad=0.0))
     peaks = fit.peaks(h, 2000, joints="all")
     assert peaks.velocity[0] <= 0.4 and peaks.acceleration[0] <= 1.0
     summary = json.loads((table1 / "summary.json").read_text())
@@ -118,6 +122,8 @@ def test_scheme_flag_and_jobs_independence(tmp_path):
         "1",
         "--set",
         "references.gradient=false",
+        "--set",
+        "references.cma=false",
     )
     b = invoke(
         "optimize.yaml",
@@ -130,6 +136,8 @@ def test_scheme_flag_and_jobs_independence(tmp_path):
         "2",
         "--set",
         "references.gradient=false",
+        "--set",
+        "references.cma=false",
     )
     assert a.exit_code == 0 and b.exit_code == 0, a.output + b.output
     ta = pd.read_csv(tmp_path / "a" / "optimize" / "trials.csv")
@@ -148,6 +156,8 @@ def test_algorithm_flag_gradient(tmp_path):
         "1",
         "--set",
         "references.gradient=false",
+        "--set",
+        "references.cma=false",
     )
     assert res.exit_code == 0, res.output
     assert pd.read_csv(tmp_path / "optimize" / "trials.csv")["algorithm"].tolist() == ["gradient"]

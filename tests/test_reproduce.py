@@ -53,6 +53,7 @@ def workspace(tmp_path):
         "experiment.trials=1",
         "optimizer.generations=2",
         "references.gradient=false",
+        "references.cma=false",
         "references.toppra=false",
     ]
     _profiles(

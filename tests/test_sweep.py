@@ -21,7 +21,7 @@ planner: {configs}/planner.yaml
 trajectory: {configs}/trajectory.yaml
 optimizer: {{population_size: 8, generations: 3, algorithm: improved}}
 experiment: {{trials: 1, jobs: 2}}
-references: {{gradient: false, toppra: false}}
+references: {{gradient: false, cma: false, toppra: false}}
 seed: 0
 sweep:
   axes:
@@ -106,6 +106,8 @@ def test_a_grid_point_is_the_same_trial_as_dualarm_optimize(tmp_path):
             "optimizer.generations=3",
             "--set",
             "references.gradient=false",
+            "--set",
+            "references.cma=false",
             "--set",
             "references.toppra=false",
         ],

@@ -8,28 +8,54 @@ toppra beside the GA). Every range is validated; a bad value is a one-line Confi
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Any, Literal
 
-from pydantic import Field, field_validator, model_validator
+from pydantic import AfterValidator, Field, JsonValue, field_validator, model_validator
 
+from dualarm_cli import paper, registry
 from dualarm_cli.config.base import StrictModel
 from dualarm_cli.config.plan import PlannerConfig
 from dualarm_cli.config.robot import RobotConfig
+from dualarm_cli.errors import PluginError
+from dualarm_cli.optimize.params import CMAParams, GAParams, GradientParams
+from dualarm_cli.trajectory.fitness import FitnessSettings
 
-#: (p1, p2) of eq (13) for each scheme of §5.2.
-SCHEMES: dict[int, tuple[float, float]] = {1: (0.5, 1.0), 2: (0.45, 0.9), 3: (0.0, 0.0)}
-Algorithm = Literal["sga", "esga", "improved", "gradient"]
+GA_ALGORITHMS = ("sga", "esga", "improved")
+NewtonMode = Literal["printed", "minimize"]
+
+
+def _check_algorithm(value: str) -> str:
+    try:
+        return registry.check_spec("optimizer", value)
+    except PluginError as exc:
+        raise ValueError(str(exc)) from None
+
+
+Algorithm = Annotated[str, AfterValidator(_check_algorithm)]
+Settings = dict[str, JsonValue]
 
 
 class TrajectoryConfig(StrictModel):
     """Fitness of eq (9): ``f = w1 t_f² + w2 ∫jerk² + n Pv + m Pa`` (brief's reading)."""
 
-    max_velocity_rad_s: float = Field(0.4, gt=0, le=100, description="Vmax [rad/s].")
-    max_acceleration_rad_s2: float = Field(1.0, gt=0, le=1000, description="Amax [rad/s²].")
-    weight_time: float = Field(1.0, ge=0, le=1e6, description="w1, multiplies t_f² [1/s²].")
-    weight_jerk: float = Field(1.0, ge=0, le=1e6, description="w2, multiplies ∫jerk² dt.")
-    weight_velocity: float = Field(1.0, ge=0, le=1e9, description="n, multiplies Pv.")
-    weight_acceleration: float = Field(1.0, ge=0, le=1e9, description="m, multiplies Pa.")
+    max_velocity_rad_s: float = Field(
+        paper.MAX_VELOCITY_RAD_S, gt=0, le=100, description="Vmax [rad/s]."
+    )
+    max_acceleration_rad_s2: float = Field(
+        paper.MAX_ACCELERATION_RAD_S2, gt=0, le=1000, description="Amax [rad/s²]."
+    )
+    weight_time: float = Field(
+        paper.FITNESS_WEIGHTS[0], ge=0, le=1e6, description="w1, multiplies t_f² [1/s²]."
+    )
+    weight_jerk: float = Field(
+        paper.FITNESS_WEIGHTS[1], ge=0, le=1e6, description="w2, multiplies ∫jerk² dt."
+    )
+    weight_velocity: float = Field(
+        paper.FITNESS_WEIGHTS[2], ge=0, le=1e9, description="n, multiplies Pv."
+    )
+    weight_acceleration: float = Field(
+        paper.FITNESS_WEIGHTS[3], ge=0, le=1e9, description="m, multiplies Pa."
+    )
     samples_per_interval: int = Field(
         10,
         ge=2,
@@ -62,6 +88,10 @@ class TrajectoryConfig(StrictModel):
             raise ValueError("check_samples_per_interval must be ≥ samples_per_interval")
         return self
 
+    def to_settings(self) -> FitnessSettings:
+        """The library's :class:`~dualarm_cli.trajectory.fitness.FitnessSettings`."""
+        return FitnessSettings(**self.model_dump())
+
 
 class GradientConfig(StrictModel):
     """Deterministic multi-start L-BFGS-B on log-intervals with the adjoint gradient."""
@@ -75,44 +105,92 @@ class GradientConfig(StrictModel):
     max_iterations: int = Field(300, ge=1, le=100_000, description="L-BFGS-B iterations per start.")
     tolerance: float = Field(1e-10, gt=0, le=1e-2, description="L-BFGS-B ftol (relative).")
 
+    def to_params(self) -> GradientParams:
+        return GradientParams(**self.model_dump())
+
+
+class CMAConfig(StrictModel):
+    """CMA-ES (pycma) on the intervals; its budget is ``optimizer.evaluation_budget``."""
+
+    sigma0: float = Field(
+        0.3,
+        gt=0,
+        le=10,
+        description="Initial step in z, x = lower + (upper − lower)(1 + sin z)/2 (start z = 0).",
+    )
+    population_size: int = Field(
+        paper.GA.population_size, ge=0, le=10_000, description="λ; 0 = pycma's 4 + 3 ln n."
+    )
+
+    def to_params(self) -> CMAParams:
+        return CMAParams(**self.model_dump())
+
 
 class OptimizerConfig(StrictModel):
     """GA parameters of §5.2 and the individual optimization of §3.2.2–3.2.3."""
 
-    algorithm: Algorithm = Field("improved", description="sga | esga | improved | gradient.")
+    algorithm: Algorithm = Field(
+        "improved",
+        description="sga | esga | improved | gradient | cma, an entry point of the group "
+        "dualarm.optimizers, or a module:attribute string (a plugin, docs/api.md).",
+    )
     scheme: int = Field(1, ge=1, le=3, description="Feature-selection scheme of eq (13).")
     feature_probabilities: tuple[float, float] | None = Field(
         None,
         description="(p1, p2) of eq (13); default from the scheme: 1 (0.5, 1), "
         "2 (0.45, 0.9), 3 (0, 0).",
     )
-    population_size: int = Field(30, ge=2, le=10_000, description="PS, individuals.")
-    generations: int = Field(100, ge=1, le=100_000, description="gen_max.")
-    crossover_probability: float = Field(0.6, ge=0, le=1, description="Per pair.")
-    mutation_probability_start: float = Field(0.2, ge=0, le=1, description="p_mutation at gen 0.")
-    mutation_probability_end: float = Field(0.001, ge=0, le=1, description="At gen_max.")
+    population_size: int = Field(
+        paper.GA.population_size, ge=2, le=10_000, description="PS, individuals."
+    )
+    generations: int = Field(paper.GA.generations, ge=1, le=100_000, description="gen_max.")
+    crossover_probability: float = Field(
+        paper.GA.crossover_probability, ge=0, le=1, description="Per pair."
+    )
+    mutation_probability_start: float = Field(
+        paper.GA.mutation_probability_start, ge=0, le=1, description="p_mutation at gen 0."
+    )
+    mutation_probability_end: float = Field(
+        paper.GA.mutation_probability_end, ge=0, le=1, description="At gen_max."
+    )
     mutation_form: Literal["printed", "michalewicz"] = Field(
         "printed",
         description="Eq (11) as printed (both branches shrink) or the standard "
         "non-uniform mutation (x + (x_max − x) f(p)).",
     )
-    tournament_max_copies: int = Field(2, ge=1, le=1000, description="Copies per candidate.")
+    tournament_max_copies: int = Field(
+        paper.GA.tournament_max_copies, ge=1, le=1000, description="Copies per candidate."
+    )
     elite_retention: float = Field(
-        0.5,
+        paper.GA.elite_retention,
         gt=0,
         le=1,
         description="Share of the next population taken as the best of "
         "parents ∪ offspring; the rest are the best offspring.",
     )
-    newton_iterations: int = Field(3, ge=0, le=100, description="Upper limit k of eq (12).")
-    newton_mode: Literal["printed", "minimize"] = Field(
+    newton_iterations: int = Field(
+        paper.GA.newton_iterations, ge=0, le=100, description="Upper limit k of eq (12)."
+    )
+    newton_mode: NewtonMode = Field(
         "printed", description="printed: x − f/f′ (eq 12); minimize: x − f′/f″."
     )
     newton_step_s: float = Field(1e-6, gt=0, le=1e-2, description="Finite-difference step [s].")
     interval_bounds_s: tuple[float, float] = Field(
-        (0.05, 1.0), description="(lower, upper) of every time interval [s]."
+        paper.INTERVAL_BOUNDS_S, description="(lower, upper) of every time interval [s]."
     )
     gradient: GradientConfig = GradientConfig()
+    cma: CMAConfig = CMAConfig()
+    evaluation_budget: int = Field(
+        75_000,
+        ge=1,
+        le=100_000_000,
+        description="Evaluations per trial for CMA-ES and plugged-in optimizers (about what "
+        "the improved GA uses at the paper's settings); the GAs stop at their generations.",
+    )
+    settings: Settings = Field(
+        default_factory=dict,
+        description="Settings handed to a plugged-in optimizer (JSON values only).",
+    )
 
     @field_validator("interval_bounds_s")
     @classmethod
@@ -133,12 +211,32 @@ class OptimizerConfig(StrictModel):
     @property
     def probabilities(self) -> tuple[float, float]:
         """(p1, p2) of eq (13)."""
-        return self.feature_probabilities or SCHEMES[self.scheme]
+        return self.feature_probabilities or paper.SCHEMES[self.scheme]
 
-    def mutation_probability(self, gen: int) -> float:
-        """``p_start + (p_end − p_start) gen / gen_max`` (§5.2)."""
-        p0, p1 = self.mutation_probability_start, self.mutation_probability_end
-        return p0 + (p1 - p0) * gen / self.generations
+    def to_params(self) -> GAParams:
+        """The library's :class:`~dualarm_cli.optimize.params.GAParams` of the GA fields."""
+        names = set(GAParams.__dataclass_fields__) - {"feature_probabilities"}
+        values = {k: v for k, v in self.model_dump().items() if k in names}
+        return GAParams(**values, feature_probabilities=self.probabilities)
+
+    def algorithm_settings(self, algorithm: str | None = None) -> dict[str, Any]:
+        """The settings mapping the optimizer protocol hands to ``algorithm``.
+
+        The GAs get their :class:`GAParams`, the gradient optimizer and CMA-ES their
+        sections, and any other method ``settings`` as given.
+        """
+        name = algorithm or self.algorithm
+        if name in GA_ALGORITHMS:
+            return _json(self.to_params().as_dict())
+        if name == "gradient":
+            return self.gradient.model_dump()
+        if name == "cma":
+            return self.cma.model_dump()
+        return dict(self.settings)
+
+
+def _json(d: dict[str, Any]) -> dict[str, Any]:
+    return {k: list(v) if isinstance(v, tuple) else v for k, v in d.items()}
 
 
 class RunSpec(StrictModel):
@@ -147,7 +245,10 @@ class RunSpec(StrictModel):
     label: str = Field(min_length=1, max_length=40)
     algorithm: Algorithm | None = None
     scheme: int | None = Field(None, ge=1, le=3)
-    newton_mode: Literal["printed", "minimize"] | None = None
+    newton_mode: NewtonMode | None = None
+    settings: Settings | None = Field(
+        None, description="Replaces optimizer.settings for this run (plugged-in optimizers)."
+    )
 
 
 class ExperimentConfig(StrictModel):
@@ -158,22 +259,27 @@ class ExperimentConfig(StrictModel):
     runs: tuple[RunSpec, ...] = Field(
         (), max_length=20, description="Rows; empty = one run of the optimizer section."
     )
+    extra_runs: tuple[RunSpec, ...] = Field(
+        (),
+        max_length=20,
+        description="Rows added after runs (e.g. a plugged-in optimizer beside Table 1's).",
+    )
     trials: int = Field(1, ge=1, le=1000, description="Independent trials per run.")
     jobs: int = Field(1, ge=1, le=256, description="Worker processes.")
 
-    @field_validator("runs")
-    @classmethod
-    def _unique(cls, v: tuple[RunSpec, ...]) -> tuple[RunSpec, ...]:
-        labels = [r.label for r in v]
+    @model_validator(mode="after")
+    def _unique(self) -> ExperimentConfig:
+        labels = [r.label for r in (*self.runs, *self.extra_runs)]
         if len(set(labels)) != len(labels):
             raise ValueError(f"run labels must be unique, got {labels}")
-        return v
+        return self
 
 
 class ReferencesConfig(StrictModel):
-    """Optimizers run beside the GA: the gradient optimizer and toppra's time-optimal bound."""
+    """Optimizers run beside the GA: the gradient optimizer, CMA-ES, toppra's bound."""
 
     gradient: bool = True
+    cma: bool = Field(True, description="One CMA-ES trial with optimizer.evaluation_budget.")
     toppra: bool = True
     toppra_grid_points: int = Field(1000, ge=10, le=100_000, description="TOPP-RA grid size.")
 

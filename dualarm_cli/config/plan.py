@@ -6,6 +6,7 @@ from typing import Literal
 
 from pydantic import Field, model_validator
 
+from dualarm_cli import paper
 from dualarm_cli.config.base import StrictModel, Vec3
 from dualarm_cli.config.robot import IKConfig, RobotConfig
 
@@ -17,8 +18,12 @@ class PlannerConfig(StrictModel):
     fixed: ``p_i = p_0 + i (p_f − p_0) / N`` (eq 30 read as the brief rules).
     """
 
-    displacement_m: Vec3 = Field((0.0, 0.0, 0.3), description="p_f − p_0 of the master flange [m].")
-    n_steps: int = Field(50, ge=6, le=10_000, description="N; N + 1 waypoints; ≥ 6 for a quintic.")
+    displacement_m: Vec3 = Field(
+        paper.LIFT_DISPLACEMENT_M, description="p_f − p_0 of the master flange [m]."
+    )
+    n_steps: int = Field(
+        paper.PATH_STEPS, ge=6, le=10_000, description="N; N + 1 waypoints; ≥ 6 for a quintic."
+    )
     nominal_duration_s: float = Field(
         10.0, gt=0, le=1000, description="t_f of the uniform timing used before optimization [s]."
     )

@@ -4,7 +4,10 @@ from __future__ import annotations
 
 from pydantic import Field, model_validator
 
+from dualarm_cli import paper
 from dualarm_cli.config.base import StrictModel, Vec3, Vec7
+from dualarm_cli.robot.dual import DualArmSpec
+from dualarm_cli.robot.ik import IKSettings
 
 
 class RobotConfig(StrictModel):
@@ -14,10 +17,10 @@ class RobotConfig(StrictModel):
         "iiwa14.xml",
         description="Single-arm MJCF, a name in the package's robot/models or a path.",
     )
-    left_base_xyz_m: Vec3 = Field((0.0, 0.0, 0.0), description="Left base in world [m].")
-    right_base_xyz_m: Vec3 = Field((0.5, 0.0, 0.0), description="Right base in world [m].")
+    left_base_xyz_m: Vec3 = Field(paper.LEFT_BASE_XYZ_M, description="Left base in world [m].")
+    right_base_xyz_m: Vec3 = Field(paper.RIGHT_BASE_XYZ_M, description="Right base in world [m].")
     q_left_start_rad: Vec7 = Field(
-        (-1.768, -0.321, 0.0, 1.588, 0.0, -1.233, -1.768),
+        paper.Q_LEFT_START_RAD,
         description="Start joints of the master arm [rad] (paper §5.1).",
     )
     q_right_start_rad: Vec7 | None = Field(
@@ -34,6 +37,10 @@ class RobotConfig(StrictModel):
     def q_right_start(self) -> tuple[float, ...]:
         return self.q_right_start_rad or tuple(-q for q in self.q_left_start_rad)
 
+    def to_spec(self) -> DualArmSpec:
+        """The library's :class:`~dualarm_cli.robot.dual.DualArmSpec` of these values."""
+        return DualArmSpec(**self.model_dump())
+
 
 class IKConfig(StrictModel):
     """Damped least squares on the SE(3) error (Pinocchio ``log6``)."""
@@ -44,3 +51,7 @@ class IKConfig(StrictModel):
     max_step_rad: float = Field(
         0.2, gt=0, le=3.2, description="Largest joint step per iteration [rad]."
     )
+
+    def to_settings(self) -> IKSettings:
+        """The library's :class:`~dualarm_cli.robot.ik.IKSettings` of these values."""
+        return IKSettings(**self.model_dump())

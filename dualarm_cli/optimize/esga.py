@@ -13,9 +13,9 @@ import time
 
 import numpy as np
 
-from dualarm_cli.config.optimize import OptimizerConfig
 from dualarm_cli.optimize import operators as op
 from dualarm_cli.optimize.newton import newton_pass
+from dualarm_cli.optimize.params import GAParams
 from dualarm_cli.optimize.result import (
     BatchFitness,
     BestTracker,
@@ -30,7 +30,7 @@ def _evolve(
     name: str,
     fitness: BatchFitness,
     bounds: Bounds,
-    cfg: OptimizerConfig,
+    cfg: GAParams,
     rng: np.random.Generator,
     individual: bool,
 ) -> OptimizerResult:
@@ -75,14 +75,14 @@ def _evolve(
 
 
 def esga(
-    fitness: BatchFitness, bounds: Bounds, cfg: OptimizerConfig, rng: np.random.Generator
+    fitness: BatchFitness, bounds: Bounds, cfg: GAParams, rng: np.random.Generator
 ) -> OptimizerResult:
     """One ESGA trial: tournament, eq (10), eq (11), elite retention (no Newton)."""
     return _evolve("esga", fitness, bounds, cfg, rng, individual=False)
 
 
 def improved(
-    fitness: BatchFitness, bounds: Bounds, cfg: OptimizerConfig, rng: np.random.Generator
+    fitness: BatchFitness, bounds: Bounds, cfg: GAParams, rng: np.random.Generator
 ) -> OptimizerResult:
     """One trial of the paper's improved algorithm: ESGA plus eqs (12)–(13) at steps 2, 4, 6, 8."""
     return _evolve("improved", fitness, bounds, cfg, rng, individual=True)

@@ -15,7 +15,7 @@ import time
 import numpy as np
 from scipy.optimize import minimize
 
-from dualarm_cli.config.optimize import OptimizerConfig
+from dualarm_cli.optimize.params import GradientParams
 from dualarm_cli.optimize.result import Bounds, OptimizerResult
 from dualarm_cli.trajectory.adjoint import value_and_gradient
 from dualarm_cli.trajectory.fitness import TrajectoryFitness
@@ -30,7 +30,7 @@ def start_points(bounds: Bounds, starts: int) -> np.ndarray:
 def gradient(
     fitness: TrajectoryFitness,
     bounds: Bounds,
-    cfg: OptimizerConfig,
+    params: GradientParams | None = None,
     rng: np.random.Generator | None = None,
 ) -> OptimizerResult:
     """Multi-start L-BFGS-B with the adjoint gradient.
@@ -38,7 +38,7 @@ def gradient(
     Args:
         fitness: The eq (9) fitness (needs the spline structure for the adjoint).
         bounds: Interval box [s].
-        cfg: ``cfg.gradient`` holds starts, iterations and tolerance.
+        params: Starts, iterations and tolerance (default :class:`GradientParams`).
         rng: Unused (deterministic).
 
     Returns:
@@ -46,7 +46,7 @@ def gradient(
     """
     del rng
     start = time.perf_counter()
-    g = cfg.gradient
+    g = params or GradientParams()
     evaluations = 0
 
     def fun(z: np.ndarray):

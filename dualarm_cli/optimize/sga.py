@@ -12,8 +12,8 @@ import time
 
 import numpy as np
 
-from dualarm_cli.config.optimize import OptimizerConfig
 from dualarm_cli.optimize import operators as op
+from dualarm_cli.optimize.params import GAParams
 from dualarm_cli.optimize.result import (
     BatchFitness,
     BestTracker,
@@ -31,7 +31,7 @@ def _reevaluate(fitness, pop: np.ndarray, f: np.ndarray, changed: np.ndarray) ->
 
 
 def sga(
-    fitness: BatchFitness, bounds: Bounds, cfg: OptimizerConfig, rng: np.random.Generator
+    fitness: BatchFitness, bounds: Bounds, cfg: GAParams, rng: np.random.Generator
 ) -> OptimizerResult:
     """Runs one SGA trial.
 

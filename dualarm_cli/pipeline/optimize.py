@@ -1,8 +1,9 @@
 """The ``optimize`` stage: GA optimization of the master's time intervals (paper §3, §5.2).
 
 Loads the config, computes the master waypoints as ``plan`` does, runs every run × trial
-of the experiment through :mod:`dualarm_cli.optimize.executor` (plus the gradient
-optimizer and toppra's time-optimal duration as references), and writes into
+of the experiment through :mod:`dualarm_cli.pipeline.trials` (plus the gradient
+optimizer, CMA-ES and toppra's time-optimal duration as references; every method, a
+plugged-in one included, through the registry), and writes into
 ``<out>/<experiment.name>``: the trials, the paper's Table 1 or 2 beside ours, Figures 5/6
 and 7(a)–(c), ``best_intervals.csv`` and ``summary.json``.
 """
@@ -10,46 +11,28 @@ and 7(a)–(c), ``best_intervals.csv`` and ``summary.json``.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import pandas as pd
 
+from dualarm_cli import paper, registry
 from dualarm_cli.cache import ResultCache
 from dualarm_cli.config.base import load_config
 from dualarm_cli.config.optimize import OptimizeStageConfig, RunSpec
 from dualarm_cli.config.plan import PlanStageConfig
 from dualarm_cli.io import open_run
-from dualarm_cli.optimize.executor import TrialOutcome, TrialTask, run_trials, trial_seeds
-from dualarm_cli.optimize.toppra_bound import time_optimal_duration
+from dualarm_cli.optimize.toppra_bound import ToppraBound, time_optimal_duration
+from dualarm_cli.pipeline.trials import TrialOutcome, TrialTask, run_trials, trial_seeds
 from dualarm_cli.planning.master_slave import slave_joint_path, slave_motion_exact
 from dualarm_cli.report.progress import progress_bar
 from dualarm_cli.robot.dual import build_dual_arm
 from dualarm_cli.trajectory.bspline import fit
-from dualarm_cli.trajectory.fitness import make_fitness
+from dualarm_cli.trajectory.fitness import TrajectoryFitness, make_fitness
 
-#: The paper's Tables 1–2: label → (best fitness, average fitness, time [s]) per test.
-PAPER = {
-    "improved": (
-        [107.7, 133.7, 129.2, 130.1, 112.7],
-        [107.7, 133.7, 129.2, 130.1, 112.3],
-        [103.6, 115.4, 119.4, 126.0, 112.3],
-    ),
-    "ESGA": (
-        [346.1, 347.8, 388.6, 256.9, 266.2],
-        [346.5, 342.5, 388.6, 256.9, 266.2],
-        [29.2, 28.8, 29.7, 26.0, 26.4],
-    ),
-    "SGA": (
-        [446.0, 477.3, 538.2, 540.1, 544.9],
-        [689.6, 672.7, 699.4, 676.7, 696.4],
-        [28.3, 29.2, 26.6, 28.6, 33.7],
-    ),
-    "scheme 1": ([107.7, 133.7, 129.2], [107.7, 133.7, 129.2], [103.6, 115.4, 119.4]),
-    "scheme 2": ([85.0, 80.2, 91.9], [85.1, 80.6, 91.8], [122.6, 122.5, 132.8]),
-    "scheme 3": ([103.4, 70.5, 92.6], [103.4, 70.7, 93.1], [143.5, 130.8, 132.4]),
-}
-REFERENCE = "gradient (reference)"
+#: Run labels of the optimizers run beside the GA (beyond the paper), by algorithm.
+REFERENCES = {"gradient": "gradient (reference)", "cma": "cma-es (reference)"}
+REFERENCE = REFERENCES["gradient"]
 FIGURE_OF_TABLE = {"table1": "figure_5", "table2": "figure_6", "none": "figure_fitness"}
 
 
@@ -57,6 +40,7 @@ def _cli_overrides(algorithm, scheme, trials, seed, jobs) -> list[str]:
     out = []
     if algorithm is not None or scheme is not None:
         out.append("experiment.runs=[]")
+        out.append("experiment.extra_runs=[]")
         out.append("experiment.table=none")
     if algorithm is not None:
         out.append(f"optimizer.algorithm={algorithm}")
@@ -71,17 +55,46 @@ def _cli_overrides(algorithm, scheme, trials, seed, jobs) -> list[str]:
 
 
 def _runs(cfg: OptimizeStageConfig) -> list[RunSpec]:
+    runs = [*cfg.experiment.runs, *cfg.experiment.extra_runs]
     if cfg.experiment.runs:
-        return list(cfg.experiment.runs)
+        return runs
     o = cfg.optimizer
     label = o.algorithm + (f" scheme {o.scheme}" if o.algorithm == "improved" else "")
-    return [RunSpec(label=label)]
+    return [RunSpec.model_construct(label=label), *cfg.experiment.extra_runs]
+
+
+def is_deterministic(algorithm: str) -> bool:
+    """Whether a method draws no random numbers (it then runs once, whatever ``trials``)."""
+    return bool(getattr(registry.get_optimizer(algorithm), "deterministic", False))
 
 
 def build_tasks(cfg: OptimizeStageConfig, waypoints: np.ndarray) -> list[TrialTask]:
-    """Every run × trial, plus one gradient reference trial when configured."""
+    """Every run × trial, plus one trial of each configured reference optimizer.
+
+    Every method is resolved (imported and its signature checked) here, before any work.
+    A deterministic method gets one trial.
+    """
     seeds = trial_seeds(cfg.seed, cfg.experiment.trials)
+    fitness = cfg.trajectory.to_settings()
     tasks = []
+
+    def add(label: str, opt, settings, trials: int) -> None:
+        n = 1 if is_deterministic(opt.algorithm) else trials
+        tasks.extend(
+            TrialTask(
+                label,
+                t,
+                opt.algorithm,
+                settings,
+                fitness,
+                waypoints,
+                seeds[t],
+                tuple(opt.interval_bounds_s),
+                opt.evaluation_budget,
+            )
+            for t in range(n)
+        )
+
     for run in _runs(cfg):
         update = {
             k: v
@@ -93,13 +106,12 @@ def build_tasks(cfg: OptimizeStageConfig, waypoints: np.ndarray) -> list[TrialTa
             if v is not None
         }
         opt = cfg.optimizer.model_copy(update=update)
-        tasks += [
-            TrialTask(run.label, t, opt, cfg.trajectory, waypoints, seeds[t])
-            for t in range(cfg.experiment.trials)
-        ]
-    if cfg.references.gradient:
-        opt = cfg.optimizer.model_copy(update={"algorithm": "gradient"})
-        tasks.append(TrialTask(REFERENCE, 0, opt, cfg.trajectory, waypoints, seeds[0]))
+        settings = {**opt.algorithm_settings(), **(run.settings or {})}
+        add(run.label, opt, settings, cfg.experiment.trials)
+    for algorithm, label in REFERENCES.items():
+        if getattr(cfg.references, algorithm):
+            opt = cfg.optimizer.model_copy(update={"algorithm": algorithm})
+            add(label, opt, opt.algorithm_settings(), 1)
     return tasks
 
 
@@ -128,12 +140,13 @@ def trials_table(outcomes: list[TrialOutcome]) -> pd.DataFrame:
 
 
 def paper_table(trials: pd.DataFrame) -> pd.DataFrame:
-    """Ours beside the paper's, one row per run and test."""
+    """Ours beside the paper's, one row per run and test (the paper's values where it has
+    the run: :data:`dualarm_cli.paper.TABLES`; empty beside methods beyond the paper)."""
     rows = []
     for _, r in trials.iterrows():
-        paper = PAPER.get(r["run"])
+        paper_row = paper.TABLES.get(r["run"])
         k = int(r["test"]) - 1
-        has = paper is not None and k < len(paper[0])
+        has = paper_row is not None and k < len(paper_row.best)
         rows.append(
             {
                 "run": r["run"],
@@ -141,9 +154,9 @@ def paper_table(trials: pd.DataFrame) -> pd.DataFrame:
                 "best_fitness": r["best_fitness"],
                 "avg_fitness": r["avg_fitness"],
                 "time_s": r["time_s"],
-                "paper_best_fitness": paper[0][k] if has else np.nan,
-                "paper_avg_fitness": paper[1][k] if has else np.nan,
-                "paper_time_s": paper[2][k] if has else np.nan,
+                "paper_best_fitness": paper_row.best[k] if has else np.nan,
+                "paper_avg_fitness": paper_row.avg[k] if has else np.nan,
+                "paper_time_s": paper_row.time_s[k] if has else np.nan,
             }
         )
     return pd.DataFrame(rows)
@@ -161,7 +174,7 @@ def history_table(outcomes: list[TrialOutcome]) -> pd.DataFrame:
             }
         )
         for o in outcomes
-        if o.label != REFERENCE
+        if o.label not in REFERENCES.values()
     ]
     return pd.concat(frames, ignore_index=True)
 
@@ -177,11 +190,12 @@ def arm_motion(
     Returns:
         ``(t, (q, dq, ddq) of the master, (q, dq, ddq) of the slave)``, arrays (T, 7).
     """
-    dual = build_dual_arm(cfg.robot)
+    dual = build_dual_arm(cfg.robot.to_spec())
     sp = fit(intervals, waypoints)
     t = np.linspace(0.0, float(sp.duration[0]), samples_per_interval * len(intervals) + 1)
     left = tuple(sp(t, k) for k in range(3))
-    q_r = slave_joint_path(dual, dual.T_left_right, left[0], dual.q_right_start, cfg.planner.ik)
+    ik = cfg.planner.ik.to_settings()
+    q_r = slave_joint_path(dual, dual.T_left_right, left[0], dual.q_right_start, ik)
     slave = slave_motion_exact(dual, dual.T_left_right, *left, q_r)
     return t, left, (q_r, slave.dq, slave.ddq)
 
@@ -223,17 +237,126 @@ def summarize(
             k: float(g["time_s"].median()) for k, g in trials.groupby("run", sort=False)
         },
     }
-    ref = [o for o in outcomes if o.label == REFERENCE]
-    if ref:
-        out["gradient"] = {
-            "best_fitness": ref[0].parts.total,
-            "t_f": ref[0].parts.t_f,
-            "time_s": ref[0].result.wall_time_s,
-            "evaluations": ref[0].result.evaluations,
-        }
+    for algorithm, label in REFERENCES.items():
+        ref = [o for o in outcomes if o.label == label]
+        if ref:
+            out[algorithm] = {
+                "best_fitness": ref[0].parts.total,
+                "t_f": ref[0].parts.t_f,
+                "time_s": ref[0].result.wall_time_s,
+                "evaluations": ref[0].result.evaluations,
+            }
     if toppra is not None:
         out["toppra"] = {"time_optimal_t_f": toppra.duration_s, "time_s": toppra.wall_time_s}
     return out
+
+
+class OptimizeResult(NamedTuple):
+    """Everything the optimize stage computed (no files written).
+
+    Attributes:
+        cfg: The validated config. waypoints: Master waypoints [rad] (n + 1, 7).
+        fitness: Eq (9) of those waypoints. outcomes: Every trial, references included.
+        table: One row per trial (:func:`trials_table`). best: The best GA-side trial.
+        motion: Both arms along the best trajectory (:func:`arm_motion`).
+        toppra: Time-optimal bound, or ``None``. summary: The ``summary.json`` content.
+    """
+
+    cfg: OptimizeStageConfig
+    waypoints: np.ndarray
+    fitness: TrajectoryFitness
+    outcomes: list[TrialOutcome]
+    table: pd.DataFrame
+    best: TrialOutcome
+    motion: tuple
+    toppra: ToppraBound | None
+    summary: dict[str, Any]
+
+
+def compute_optimize(
+    cfg: OptimizeStageConfig,
+    progress=None,
+    cache: ResultCache | None = None,
+    scheduler: str | None = None,
+) -> OptimizeResult:
+    """Runs every run × trial and the references; see :class:`OptimizeResult`.
+
+    Args:
+        cfg: The stage config (:func:`dualarm_cli.load_config`).
+        progress: Called once per finished trial.
+        cache: Finished trials to reuse and store (``None``: no cache).
+        scheduler: Dask scheduler address, instead of ``experiment.jobs`` local processes.
+    """
+    from dualarm_cli.pipeline.plan import compute_plan
+
+    plan = compute_plan(PlanStageConfig(robot=cfg.robot, planner=cfg.planner))
+    waypoints = plan.waypoints.q_left
+    fitness = make_fitness(waypoints, cfg.trajectory.to_settings())
+    tasks = build_tasks(cfg, waypoints)
+    outcomes = run_trials(
+        tasks, cfg.experiment.jobs, progress=progress, cache=cache, scheduler=scheduler
+    )
+    toppra = None
+    if cfg.references.toppra:
+        t = cfg.trajectory
+        toppra = time_optimal_duration(
+            waypoints[:, fitness.moving],
+            t.max_velocity_rad_s,
+            t.max_acceleration_rad_s2,
+            cfg.references.toppra_grid_points,
+        )
+    table = trials_table(outcomes)
+    ga = [o for o in outcomes if o.label not in REFERENCES.values()]
+    best = min(ga or outcomes, key=lambda o: o.parts.total)
+    motion = arm_motion(cfg, waypoints, best.feasible.intervals)
+    summary = summarize(cfg, outcomes, table, best, motion, fitness, toppra)
+    return OptimizeResult(cfg, waypoints, fitness, outcomes, table, best, motion, toppra, summary)
+
+
+def n_tasks(cfg: OptimizeStageConfig) -> int:
+    """How many trials :func:`compute_optimize` runs (for a progress bar)."""
+    return len(build_tasks(cfg, np.zeros((3, 7))))
+
+
+def write_outputs(run, res: OptimizeResult) -> None:
+    """Tables, Figures 5/6 and 7(a)–(c), the best intervals and the summary."""
+    from dualarm_cli.report.optimize_figures import figure_7, figure_fitness
+
+    cfg, table, best, motion = res.cfg, res.table, res.best, res.motion
+    ga = [o for o in res.outcomes if o.label not in REFERENCES.values()]
+    run.write_table("trials", table)
+    run.write_table("history", history_table(ga), markdown=False)
+    if cfg.experiment.table != "none":
+        run.write_table(cfg.experiment.table, paper_table(table), floatfmt=".1f")
+    name = FIGURE_OF_TABLE[cfg.experiment.table]
+    first = {
+        o.label: (o.result.history_best, o.result.history_mean)
+        for o in ga
+        if o.trial == 0 and len(o.result.history_best) > 1
+    }
+    run.save_figure(
+        name,
+        figure_fitness(
+            first, name.replace("_", " ").capitalize() + ": fitness per generation, test 1"
+        ),
+    )
+    t = cfg.trajectory
+    figs = figure_7(
+        motion[0], motion[1], motion[2], t.max_velocity_rad_s, t.max_acceleration_rad_s2
+    )
+    for letter, fig in zip("abc", figs, strict=True):
+        run.save_figure(f"figure_7{letter}", fig)
+    run.write_table(
+        "best_intervals",
+        pd.DataFrame(
+            {
+                "index": np.arange(1, len(best.feasible.intervals) + 1),
+                "interval_s": best.feasible.intervals,
+            }
+        ),
+        markdown=False,
+    )
+    run.write_json("summary.json", res.summary)
 
 
 def run_from_cli(
@@ -255,73 +378,10 @@ def run_from_cli(
     ``experiment.jobs`` local processes; ``cache=False`` neither reuses nor stores
     finished trials (:mod:`dualarm_cli.cache`).
     """
-    from dualarm_cli.pipeline.plan import compute_plan
-    from dualarm_cli.report.optimize_figures import figure_7, figure_fitness
-
     extra = _cli_overrides(algorithm, scheme, trials, seed, jobs)
     cfg = load_config(OptimizeStageConfig, config_path, [*overrides, *extra])
-    plan = compute_plan(PlanStageConfig(robot=cfg.robot, planner=cfg.planner))
-    waypoints = plan.waypoints.q_left
-    fitness = make_fitness(waypoints, cfg.trajectory)
-    tasks = build_tasks(cfg, waypoints)
-    with progress_bar(f"optimize: {cfg.experiment.name}", len(tasks), quiet) as advance:
-        outcomes = run_trials(
-            tasks,
-            cfg.experiment.jobs,
-            progress=advance,
-            cache=ResultCache.from_env(cache),
-            scheduler=scheduler,
-        )
-    toppra = None
-    if cfg.references.toppra:
-        t = cfg.trajectory
-        toppra = time_optimal_duration(
-            waypoints[:, fitness.moving],
-            t.max_velocity_rad_s,
-            t.max_acceleration_rad_s2,
-            cfg.references.toppra_grid_points,
-        )
-    table = trials_table(outcomes)
-    ga = [o for o in outcomes if o.label != REFERENCE]
-    best = min(ga or outcomes, key=lambda o: o.parts.total)
-    motion = arm_motion(cfg, waypoints, best.feasible.intervals)
-    summary = summarize(cfg, outcomes, table, best, motion, fitness, toppra)
-    first = {o.label: (o.result.history_best, o.result.history_mean) for o in ga if o.trial == 0}
+    with progress_bar(f"optimize: {cfg.experiment.name}", n_tasks(cfg), quiet) as advance:
+        res = compute_optimize(cfg, advance, ResultCache.from_env(cache), scheduler)
     with open_run(out / cfg.experiment.name, "optimize", cfg, cfg.seed) as run:
-        run.write_table("trials", table)
-        run.write_table("history", history_table(ga), markdown=False)
-        if cfg.experiment.table != "none":
-            run.write_table(
-                cfg.experiment.table, paper_table(table[table["run"] != REFERENCE]), floatfmt=".1f"
-            )
-        name = FIGURE_OF_TABLE[cfg.experiment.table]
-        run.save_figure(
-            name,
-            figure_fitness(
-                first, name.replace("_", " ").capitalize() + ": fitness per generation, test 1"
-            ),
-        )
-        for letter, fig in zip(
-            "abc",
-            figure_7(
-                motion[0],
-                motion[1],
-                motion[2],
-                cfg.trajectory.max_velocity_rad_s,
-                cfg.trajectory.max_acceleration_rad_s2,
-            ),
-            strict=True,
-        ):
-            run.save_figure(f"figure_7{letter}", fig)
-        run.write_table(
-            "best_intervals",
-            pd.DataFrame(
-                {
-                    "index": np.arange(1, len(best.feasible.intervals) + 1),
-                    "interval_s": best.feasible.intervals,
-                }
-            ),
-            markdown=False,
-        )
-        run.write_json("summary.json", summary)
-    return summary
+        write_outputs(run, res)
+    return res.summary

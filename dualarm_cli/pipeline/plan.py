@@ -51,19 +51,23 @@ class PlanResult(NamedTuple):
     differential: SlaveMotion
 
 
-def compute_plan(cfg: PlanStageConfig, dual: DualArm | None = None, progress=None) -> PlanResult:
-    """Runs the plan computation (no I/O)."""
-    dual = dual or build_dual_arm(cfg.robot)
+def compute_plan(
+    cfg: PlanStageConfig | None = None, dual: DualArm | None = None, progress=None
+) -> PlanResult:
+    """Runs the plan computation (no I/O); default: the paper's set-up and path."""
+    cfg = cfg or PlanStageConfig()
+    dual = dual or build_dual_arm(cfg.robot.to_spec())
     p = cfg.planner
+    ik = p.ik.to_settings()
     poses = master_path(dual.left.fk(dual.q_left_start), p.displacement_m, p.n_steps)
-    wp = solve_waypoints(dual, poses, p.ik, progress)
+    wp = solve_waypoints(dual, poses, ik, progress)
     t = np.linspace(0.0, p.nominal_duration_s, p.n_steps + 1)
     spline = clamped_quintic(t, wp.q_left)
     dq_l, ddq_l = spline(t, 1), spline(t, 2)
     T_lr = dual.T_left_right
     exact = slave_motion_exact(dual, T_lr, wp.q_left, dq_l, ddq_l, wp.q_right)
     diff = slave_motion_differential(
-        dual, T_lr, wp.q_left, dq_l, ddq_l, wp.q_right, p.dt_velocity_s, p.dt_acceleration_s, p.ik
+        dual, T_lr, wp.q_left, dq_l, ddq_l, wp.q_right, p.dt_velocity_s, p.dt_acceleration_s, ik
     )
     return PlanResult(poses, wp, t, dq_l, ddq_l, exact, diff)
 
@@ -136,7 +140,7 @@ def run_from_cli(config_path: Path, overrides: list[str], out: Path, quiet: bool
     from dualarm_cli.report.plan_figures import figure_7d
 
     cfg = load_config(PlanStageConfig, config_path, overrides)
-    dual = build_dual_arm(cfg.robot)
+    dual = build_dual_arm(cfg.robot.to_spec())
     with progress_bar("plan: IK of both arms", cfg.planner.n_steps + 1, quiet) as advance:
         res = compute_plan(cfg, dual, advance)
     summary = summarize(res)

@@ -77,7 +77,7 @@ def _stage_runner(stage: str) -> Callable[..., dict]:
 def reproduce(
     results: Path,
     profile: str = "full",
-    experiments: Path = Path("experiments"),
+    experiments: Path | None = None,
     quiet: bool = False,
     only: list[str] | None = None,
 ) -> dict[str, Any]:
@@ -88,6 +88,10 @@ def reproduce(
     """
     from dualarm_cli.report.paper_report import write_report
 
+    if experiments is None:
+        from dualarm_cli.resources import experiments_dir
+
+        experiments = experiments_dir()
     overrides = load_profile(experiments / "profiles.yaml", profile, results)
     steps = [s for s in STEPS if not only or s.name in only]
     done: dict[str, Any] = {"stage": f"reproduce ({profile})"}

@@ -29,8 +29,8 @@ from dualarm_cli.config.plan import PlanStageConfig
 from dualarm_cli.config.sweep import SweepStageConfig
 from dualarm_cli.errors import ConfigError
 from dualarm_cli.io import open_run
-from dualarm_cli.optimize.executor import TrialOutcome, TrialTask, run_trials
 from dualarm_cli.pipeline.optimize import build_tasks, trials_table
+from dualarm_cli.pipeline.trials import TrialOutcome, TrialTask, run_trials
 from dualarm_cli.report.progress import progress_bar
 
 log = logging.getLogger(__name__)

@@ -26,10 +26,9 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
-from dualarm_cli.config.robot import IKConfig
 from dualarm_cli.errors import IKError
 from dualarm_cli.robot.dual import DualArm
-from dualarm_cli.robot.ik import solve_ik
+from dualarm_cli.robot.ik import IKSettings, solve_ik
 from dualarm_cli.robot.model import Arm, se3
 
 
@@ -64,7 +63,7 @@ class SlaveMotion(NamedTuple):
     accel_residual: np.ndarray
 
 
-def _ik_or_raise(arm: Arm, T: np.ndarray, q0: np.ndarray, cfg: IKConfig, what: str) -> tuple:
+def _ik_or_raise(arm: Arm, T: np.ndarray, q0: np.ndarray, cfg: IKSettings, what: str) -> tuple:
     res = solve_ik(arm, T, q0, cfg)
     if not res.converged:
         p = T[:3, 3]
@@ -85,7 +84,7 @@ def relative_pose_error(
 
 
 def solve_waypoints(
-    dual: DualArm, poses_left: np.ndarray, cfg: IKConfig, progress=None
+    dual: DualArm, poses_left: np.ndarray, cfg: IKSettings, progress=None
 ) -> Waypoints:
     """IK of both arms along master poses (n, 4, 4), each warm-started from the previous."""
     T_lr = dual.T_left_right
@@ -144,7 +143,7 @@ def slave_motion_differential(
     q_right,
     dt: float,
     dt_a: float,
-    cfg: IKConfig,
+    cfg: IKSettings,
 ) -> SlaveMotion:
     """The paper's differential-motion slave velocities (eqs 4–6) and accelerations (eq 7)."""
     T_rl = se3(np.linalg.inv(T_left_right))
@@ -165,7 +164,11 @@ def slave_motion_differential(
 
 
 def slave_joint_path(
-    dual: DualArm, T_left_right: np.ndarray, q_left: np.ndarray, q_right0: np.ndarray, cfg: IKConfig
+    dual: DualArm,
+    T_left_right: np.ndarray,
+    q_left: np.ndarray,
+    q_right0: np.ndarray,
+    cfg: IKSettings,
 ) -> np.ndarray:
     """Slave joints (n, 7) along master joints (n, 7), IK warm-started sample to sample."""
     out = np.zeros_like(np.asarray(q_left, float))

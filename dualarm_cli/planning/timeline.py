@@ -16,13 +16,13 @@ from typing import Literal, NamedTuple
 import numpy as np
 from scipy.interpolate import BSpline, make_interp_spline
 
-from dualarm_cli.config.robot import IKConfig
 from dualarm_cli.planning.master_slave import (
     slave_joint_path,
     slave_motion_differential,
     slave_motion_exact,
 )
 from dualarm_cli.robot.dual import DualArm
+from dualarm_cli.robot.ik import IKSettings
 
 
 class DualReference(NamedTuple):
@@ -77,7 +77,7 @@ def dual_reference(
     hold_before_s: float,
     hold_after_s: float,
     dt_s: float,
-    ik: IKConfig,
+    ik: IKSettings,
     slave_method: Literal["exact", "differential"] = "exact",
     dt_velocity_s: float = 1e-3,
     dt_acceleration_s: float = 1e-2,

@@ -16,11 +16,13 @@ from typing import Any
 
 import pandas as pd
 
+from dualarm_cli import paper
 from dualarm_cli.errors import DualarmError
 from dualarm_cli.io import atomic_write_text, markdown_table
 
-PAPER_TABLE1 = {"improved": 129.2, "ESGA": 346.1, "SGA": 538.2}  # medians of the paper's Table 1
-PAPER_TABLE2 = {"scheme 1": 129.2, "scheme 2": 85.0, "scheme 3": 92.6}
+#: Medians of the paper's Tables 1 and 2 (dualarm_cli.paper), by run label.
+PAPER_TABLE1 = {run: paper.TABLES[run].median_best for run in paper.TABLE1_RUNS}
+PAPER_TABLE2 = {run: paper.TABLES[run].median_best for run in paper.TABLE2_RUNS}
 
 
 def _json(path: Path) -> dict[str, Any] | None:
@@ -79,7 +81,11 @@ def section_plan(root: Path) -> str:
 
 def _median_table(trials: pd.DataFrame, paper: dict[str, float]) -> pd.DataFrame:
     med = trials.groupby("run", sort=False)["best_fitness"].median()
-    rows = [(run, paper.get(run.split(" (")[0], float("nan")), value) for run, value in med.items()]
+    rows = [
+        (run, paper.get(run.split(" (")[0], float("nan")), value)
+        for run, value in med.items()
+        if "(reference)" not in run
+    ]
     out = pd.DataFrame(rows, columns=["run", "paper median best fitness", "our median"])
     out["ours − paper"] = out["our median"] - out["paper median best fitness"]
     return out
@@ -87,7 +93,7 @@ def _median_table(trials: pd.DataFrame, paper: dict[str, float]) -> pd.DataFrame
 
 def section_optimize(root: Path) -> str:
     parts = ["## Trajectory optimization (§3, §5.2; Tables 1–2, Figures 5–7)\n"]
-    for name, paper, fig in (
+    for name, paper_medians, fig in (
         ("table1", PAPER_TABLE1, "figure_5"),
         ("table2", PAPER_TABLE2, "figure_6"),
     ):
@@ -101,17 +107,20 @@ def section_optimize(root: Path) -> str:
             + markdown_table(df, ".4g")
             + "\n"
         )
-        parts.append("Medians:\n\n" + markdown_table(_median_table(df, paper), ".4g") + "\n")
+        parts.append(
+            "Medians:\n\n" + markdown_table(_median_table(df, paper_medians), ".4g") + "\n"
+        )
         med = df.groupby("run", sort=False)["best_fitness"].median()
         if name == "table1" and {"improved", "ESGA", "SGA"} <= set(med.index):
             tests = df.pivot_table(index="test", columns="run", values="best_fitness")
             order = bool(
                 ((tests["improved"] < tests["ESGA"]) & (tests["ESGA"] < tests["SGA"])).all()
             )
+            target = PAPER_TABLE1["improved"]
             parts.append(
                 f"improved < ESGA < SGA in every test: **{'yes' if order else 'no'}**. "
-                f"Improved median {_fmt(med['improved'])} vs the paper's 129.2 "
-                f"({'met' if med['improved'] <= 129.2 else 'not met'}); see "
+                f"Improved median {_fmt(med['improved'])} vs the paper's {target:g} "
+                f"({'met' if med['improved'] <= target else 'not met'}); see "
                 "docs/optimize.md for why eq (12) as printed cannot get there.\n\n"
             )
         if name == "table2" and {"scheme 1", "scheme 2", "scheme 3"} <= set(med.index):
@@ -122,15 +131,23 @@ def section_optimize(root: Path) -> str:
         s = _json(root / "optimize" / name / "summary.json") or {}
         if "gradient" in s:
             grad = _fmt(s["gradient"]["best_fitness"])
+            cma = s.get("cma")
+            cma_text = (
+                f"; CMA-ES {_fmt(cma['best_fitness'])} (t_f {_fmt(cma['t_f'])} s, "
+                f"{cma['evaluations']} evaluations)"
+                if cma
+                else ""
+            )
             parts.append(
                 f"Beyond the paper, same fitness: gradient optimizer {grad}"
-                f" (t_f {_fmt(s['gradient']['t_f'])} s); toppra's time-optimal t_f "
+                f" (t_f {_fmt(s['gradient']['t_f'])} s){cma_text}; toppra's time-optimal t_f "
                 f"{_fmt(s['toppra']['time_optimal_t_f'])} s (a lower bound). Best GA trajectory: "
                 f"{s['best_run']} test {s['best_test']}, f = {_fmt(s['best_fitness'])}, "
                 f"t_f = {_fmt(s['t_f'])} s, master peaks "
                 f"{_fmt(s['master_peaks_check_sampling']['velocity_rad_s'])} rad/s and "
                 f"{_fmt(s['master_peaks_check_sampling']['acceleration_rad_s2'])} rad/s² "
-                "(limits 0.4 and 1).\n\n"
+                f"(limits {s['limits']['max_velocity_rad_s']:g} and "
+                f"{s['limits']['max_acceleration_rad_s2']:g}).\n\n"
             )
         parts.append(_fig(root, f"optimize/{name}/{fig}.png", fig.replace("_", " ")))
         for panel in ("7a", "7b", "7c"):

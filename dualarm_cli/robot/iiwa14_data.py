@@ -69,6 +69,3 @@ ARMATURE_KGM2 = ROTOR_INERTIA_KGM2 * GEAR_RATIO**2
 
 #: Base link (link 0) of the open description, fixed to the world.
 BASE_INERTIAL = (5.0, (-0.1, 0.0, 0.07), (0.05, 0.06, 0.03))
-
-#: The paper's start pose of the left (master) arm, §5.1 [rad]; the right arm starts at -q.
-Q_LEFT_START = np.array([-1.768, -0.321, 0.0, 1.588, 0.0, -1.233, -1.768])

@@ -9,13 +9,30 @@ are kept inside their limits.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
 
-from dualarm_cli.config.robot import IKConfig
 from dualarm_cli.robot.model import Arm, se3
+
+
+@dataclass(frozen=True)
+class IKSettings:
+    """Damped least squares on the SE(3) error.
+
+    Attributes:
+        tolerance: Stop when ‖log6 error‖ ≤ this (m and rad, as a twist norm).
+        max_iterations: Iterations before giving up.
+        damping: Levenberg damping λ² (unitless).
+        max_step_rad: Largest joint step per iteration [rad].
+    """
+
+    tolerance: float = 1e-10
+    max_iterations: int = 200
+    damping: float = 1e-10
+    max_step_rad: float = 0.2
 
 
 class IKResult(NamedTuple):
@@ -40,8 +57,11 @@ def pose_error(arm: Arm, q: np.ndarray, T_world_target: np.ndarray) -> np.ndarra
     return pin.log6(iMd).vector
 
 
-def solve_ik(arm: Arm, T_world_target: np.ndarray, q0: np.ndarray, cfg: IKConfig) -> IKResult:
+def solve_ik(
+    arm: Arm, T_world_target: np.ndarray, q0: np.ndarray, cfg: IKSettings | None = None
+) -> IKResult:
     """Joints that put the flange at ``T_world_target`` (4, 4), warm-started at ``q0`` (7,)."""
+    cfg = cfg or IKSettings()
     q = np.clip(np.asarray(q0, float).copy(), arm.limits.q_lower, arm.limits.q_upper)
     T_base_target = np.linalg.inv(arm.T_world_base) @ T_world_target
     target = se3(T_base_target)

@@ -11,10 +11,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-import mujoco
 import numpy as np
 import pinocchio as pin
 
+from dualarm_cli._mujoco import mujoco
 from dualarm_cli.errors import ModelError
 
 MODEL_DIR = Path(__file__).parent / "models"

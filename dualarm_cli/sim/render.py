@@ -36,11 +36,11 @@ def render_states(
     Raises:
         RenderUnavailableError: When no GL backend works here (the message says which was tried).
     """
-    import dualarm_cli
+    from dualarm_cli import _mujoco
 
-    if dualarm_cli.RENDERING_DISABLED_REASON:
+    if _mujoco.RENDERING_DISABLED_REASON:
         raise RenderUnavailableError(
-            f"offscreen rendering unavailable: {dualarm_cli.RENDERING_DISABLED_REASON}"
+            f"offscreen rendering unavailable: {_mujoco.RENDERING_DISABLED_REASON}"
         )
     width = min(width, m.vis.global_.offwidth)
     height = min(height, m.vis.global_.offheight)

@@ -15,7 +15,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from dualarm_cli.config.optimize import TrajectoryConfig
+from dualarm_cli import paper
 from dualarm_cli.errors import DualarmError
 from dualarm_cli.trajectory.bspline import (
     GAUSS_NODES,
@@ -24,6 +24,38 @@ from dualarm_cli.trajectory.bspline import (
     fit,
     hermite_basis,
 )
+
+
+@dataclass(frozen=True)
+class FitnessSettings:
+    """Limits, weights and sampling of eq (9); defaults are the paper's §5.2 values.
+
+    Attributes:
+        max_velocity_rad_s, max_acceleration_rad_s2: Vmax [rad/s], Amax [rad/s²].
+        weight_time, weight_jerk, weight_velocity, weight_acceleration: w1 [1/s²], w2, n, m.
+        samples_per_interval: K of the fixed sampling of Pv and Pa (fractions k/K).
+        check_samples_per_interval: Denser sampling used to check a result's limits.
+        feasibility_margin: Relative extra time scaling when a result is scaled onto
+            the limits (:mod:`dualarm_cli.optimize.feasible`).
+        static_joint_tolerance_rad: Joints whose waypoints span less than this are left out.
+    """
+
+    max_velocity_rad_s: float = paper.MAX_VELOCITY_RAD_S
+    max_acceleration_rad_s2: float = paper.MAX_ACCELERATION_RAD_S2
+    weight_time: float = paper.FITNESS_WEIGHTS[0]
+    weight_jerk: float = paper.FITNESS_WEIGHTS[1]
+    weight_velocity: float = paper.FITNESS_WEIGHTS[2]
+    weight_acceleration: float = paper.FITNESS_WEIGHTS[3]
+    samples_per_interval: int = 10
+    check_samples_per_interval: int = 200
+    feasibility_margin: float = 1e-4
+    static_joint_tolerance_rad: float = 1e-9
+
+    def __post_init__(self) -> None:
+        if not (self.max_velocity_rad_s > 0 and self.max_acceleration_rad_s2 > 0):
+            raise DualarmError("FitnessSettings: the velocity and acceleration limits must be > 0")
+        if self.samples_per_interval < 2 or self.check_samples_per_interval < 2:
+            raise DualarmError("FitnessSettings: samples per interval must be ≥ 2")
 
 
 class FitnessParts(NamedTuple):
@@ -67,7 +99,7 @@ class TrajectoryFitness:
     """
 
     waypoints: np.ndarray
-    cfg: TrajectoryConfig
+    cfg: FitnessSettings
     moving: np.ndarray
     _basis: tuple[np.ndarray, np.ndarray, np.ndarray]
     _k: int
@@ -140,12 +172,13 @@ def _excess_squared(values: np.ndarray, limit: float, batch: int) -> np.ndarray:
     return (flat @ flat.transpose(0, 2, 1))[:, 0, 0]
 
 
-def make_fitness(waypoints: np.ndarray, cfg: TrajectoryConfig) -> TrajectoryFitness:
-    """Builds eq (9) for master waypoints (n + 1, J), n ≥ 2.
+def make_fitness(waypoints: np.ndarray, cfg: FitnessSettings | None = None) -> TrajectoryFitness:
+    """Builds eq (9) for master waypoints (n + 1, J), n ≥ 2 (default settings: the paper's).
 
     Raises:
         DualarmError: if the waypoints are not a finite (n + 1, J) array, or none moves.
     """
+    cfg = cfg or FitnessSettings()
     q = np.asarray(waypoints, float)
     if q.ndim != 2 or len(q) < 3 or not np.all(np.isfinite(q)):
         raise DualarmError(f"waypoints must be a finite (n + 1, J) array with n ≥ 2, got {q.shape}")

@@ -1,4 +1,9 @@
-"""Running independent trials through the ``concurrent.futures.Executor`` interface.
+"""Running independent optimizer trials (paper §5.2) through one executor interface.
+
+Every method, built-in or plugged in, is resolved by name through
+:mod:`dualarm_cli.registry` and called through the optimizer protocol
+(:mod:`dualarm_cli.optimize.protocol`); its result is then re-checked on dense sampling
+and scaled onto the limits (:mod:`dualarm_cli.optimize.feasible`).
 
 Each trial gets its own ``numpy.random.Generator`` from a ``SeedSequence`` spawned from
 the config seed by trial index (the same index gets the same seed in every run, like the
@@ -7,50 +12,60 @@ worker processes run them, nor in which order. Where they run is
 :func:`dualarm_cli.parallel.open_executor` (inline, ``jobs`` local processes, or a Dask
 cluster); any other executor can be passed in. With a
 :class:`~dualarm_cli.cache.ResultCache`, a trial already done (same optimizer and fitness
-config, waypoints and seed) is loaded instead of run, and each finished trial is stored
-as soon as it comes back (issue 6 item 5).
+config, waypoints and seed, and the same code: the modules the method's call reaches)
+is loaded instead of run, and each finished trial is stored as soon as it comes back.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import logging
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import Executor
 from contextlib import contextmanager
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
+from dualarm_cli import paper, registry
 from dualarm_cli.cache import CacheKey, ResultCache, make_key
-from dualarm_cli.config.optimize import OptimizerConfig, TrajectoryConfig
 from dualarm_cli.errors import DualarmError
-from dualarm_cli.optimize.esga import esga, improved
 from dualarm_cli.optimize.feasible import FeasibleResult, make_feasible
-from dualarm_cli.optimize.gradient import gradient
+from dualarm_cli.optimize.protocol import call_optimizer
 from dualarm_cli.optimize.result import Bounds, OptimizerResult
-from dualarm_cli.optimize.sga import sga
 from dualarm_cli.parallel import InlineExecutor, check_scheduler, completed, open_executor
-from dualarm_cli.trajectory.fitness import FitnessParts, make_fitness
+from dualarm_cli.trajectory.fitness import FitnessParts, FitnessSettings, make_fitness
 
 log = logging.getLogger(__name__)
-ALGORITHMS = {"sga": sga, "esga": esga, "improved": improved, "gradient": gradient}
 CACHE_STAGE = "optimize.trial"
-#: The code a trial runs, beside the config it reads (part of the cache key).
-TRIAL_SOURCES = ("optimize", "trajectory", "config/optimize.py")
 __all__ = ["InlineExecutor", "TrialOutcome", "TrialTask", "run_trial", "run_trials", "trial_key"]
 
 
 @dataclass(frozen=True)
 class TrialTask:
-    """One trial to run: what, on which waypoints, with which seed."""
+    """One trial to run: which method with which settings, on which waypoints and seed.
+
+    Attributes:
+        label, trial: Row of the table and test index (0-based).
+        algorithm: Registry name or ``module:attribute`` of the optimizer.
+        settings: The settings mapping handed to it (JSON values).
+        fitness: Limits, weights and sampling of eq (9).
+        waypoints: Master waypoints [rad], (n + 1, 7).
+        seed: The trial's SeedSequence.
+        interval_bounds_s: (lower, upper) of every interval [s].
+        budget: Evaluation budget handed to the method.
+    """
 
     label: str
     trial: int
-    optimizer: OptimizerConfig
-    trajectory: TrajectoryConfig
+    algorithm: str
+    settings: Mapping[str, Any]
+    fitness: FitnessSettings
     waypoints: np.ndarray
     seed: np.random.SeedSequence
+    interval_bounds_s: tuple[float, float] = paper.INTERVAL_BOUNDS_S
+    budget: int = 0
 
 
 @dataclass(frozen=True)
@@ -78,22 +93,33 @@ def trial_seeds(seed: int, trials: int) -> list[np.random.SeedSequence]:
 
 def run_trial(task: TrialTask) -> TrialOutcome:
     """Runs one trial (a top-level function, so worker processes can receive it)."""
-    fitness = make_fitness(task.waypoints, task.trajectory)
-    lo, hi = task.optimizer.interval_bounds_s
+    fitness = make_fitness(task.waypoints, task.fitness)
+    lo, hi = task.interval_bounds_s
     bounds = Bounds.uniform(fitness.n_intervals, lo, hi)
-    algorithm = ALGORITHMS[task.optimizer.algorithm]
-    result = algorithm(fitness, bounds, task.optimizer, np.random.default_rng(task.seed))
+    solve = registry.get_optimizer(task.algorithm)
+    rng = np.random.default_rng(task.seed)
+    result = call_optimizer(task.algorithm, solve, fitness, bounds, rng, task.budget, task.settings)
     feasible = make_feasible(fitness, result.best)
     return TrialOutcome(task.label, task.trial, result, feasible, fitness.parts(feasible.intervals))
 
 
 def trial_key(task: TrialTask) -> CacheKey:
-    """Cache key of a trial: optimizer and fitness config, waypoints, seed (not its label)."""
+    """Cache key of a trial: method, settings, fitness, bounds, budget, waypoints, seed, and
+    the code the call reaches (this module and the method's own module, followed through
+    their imports); not its label."""
+    method_module = registry.get_optimizer(task.algorithm).__module__
     return make_key(
         CACHE_STAGE,
-        {"optimizer": task.optimizer, "trajectory": task.trajectory, "waypoints": task.waypoints},
+        {
+            "algorithm": task.algorithm,
+            "settings": dict(task.settings),
+            "fitness": dataclasses.asdict(task.fitness),
+            "bounds": list(task.interval_bounds_s),
+            "budget": task.budget,
+            "waypoints": task.waypoints,
+        },
         task.seed,
-        TRIAL_SOURCES,
+        (__name__, method_module),
     )
 
 

@@ -1,0 +1,179 @@
+"""The optimizer protocol: what a method of the intervals receives and returns (§3, §5.2).
+
+Every optimizer, built-in or plugged in (:mod:`dualarm_cli.registry`), is called as::
+
+    result = solve(fitness, bounds, rng, budget, settings)
+
+* ``fitness``: eq (9) of the master waypoints, batched: a (B, n) array of interval
+  vectors [s] gives (B,) values; a single (n,) vector gives a float. Every row counts
+  as one evaluation.
+* ``bounds``: :class:`~dualarm_cli.optimize.result.Bounds`, the box of every interval [s]
+  (``lower``, ``upper``, each (n,); ``sample(rng, size)`` and ``clip(x)`` help).
+* ``rng``: the trial's ``numpy.random.Generator``, seeded from the config seed and the
+  trial index (use it for every random draw, so a trial is repeatable).
+* ``budget``: the evaluation budget of the trial (``optimizer.evaluation_budget``); the
+  GAs of the paper stop at their generations instead and ignore it.
+* ``settings``: the read-only mapping the user gave in the config (``optimizer.settings``
+  or the run's ``settings``), JSON values only.
+
+It returns a :class:`SearchResult` (or an :class:`~dualarm_cli.optimize.result.OptimizerResult`
+or a mapping with the same fields): the best intervals (n,), their fitness, the
+evaluations it made and, optionally, the best and mean fitness per generation (which
+then draw its curve in Figures 5 and 6). The runner re-checks the result on dense
+sampling and scales it onto the limits (:mod:`dualarm_cli.optimize.feasible`), counts
+the evaluations itself, and raises :class:`~dualarm_cli.errors.PluginError` naming the
+method when the result has the wrong shape or is not finite.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from types import MappingProxyType
+from typing import Any, Protocol
+
+import numpy as np
+
+from dualarm_cli.errors import PluginError
+from dualarm_cli.optimize.result import BatchFitness, Bounds, OptimizerResult
+
+
+class Optimizer(Protocol):
+    """Signature of every optimizer of the intervals (see the module docstring)."""
+
+    def __call__(
+        self,
+        fitness: BatchFitness,
+        bounds: Bounds,
+        rng: np.random.Generator,
+        budget: int,
+        settings: Mapping[str, Any],
+    ) -> SearchResult | OptimizerResult | Mapping[str, Any]: ...
+
+
+@dataclass(frozen=True)
+class SearchResult:
+    """What a plugged-in optimizer returns.
+
+    Attributes:
+        best: Best interval vector [s], (n,).
+        best_fitness: Its eq (9) value.
+        evaluations: Fitness evaluations (rows) the method made (the runner counts too).
+        history_best: Optional best fitness per generation (G + 1,).
+        history_mean: Optional mean fitness of the population per generation (G + 1,).
+        final_mean_fitness: Optional mean fitness of the final population.
+    """
+
+    best: np.ndarray
+    best_fitness: float
+    evaluations: int = 0
+    history_best: np.ndarray | None = None
+    history_mean: np.ndarray | None = None
+    final_mean_fitness: float | None = None
+
+
+class EvaluationCounter:
+    """The fitness a method is handed: accepts (n,) or (B, n) and counts the rows.
+
+    Attributes:
+        model: The eq (9) object itself (:class:`~dualarm_cli.trajectory.fitness.TrajectoryFitness`:
+            ``parts``, ``peaks``, ``splines``), for methods that need its structure, e.g.
+            :func:`dualarm_cli.trajectory.adjoint.value_and_gradient`; calls made through
+            it are not counted.
+        n: Number of intervals. evaluations: Rows evaluated so far.
+    """
+
+    def __init__(self, fitness: BatchFitness, n: int) -> None:
+        self._fitness, self.model, self.n, self.evaluations = fitness, fitness, n, 0
+
+    def __call__(self, x: np.ndarray) -> np.ndarray | float:
+        a = np.asarray(x, float)
+        single = a.ndim == 1
+        pop = np.atleast_2d(a)
+        if pop.ndim != 2 or pop.shape[1] != self.n:
+            raise PluginError(
+                "fitness",
+                f"expects (n,) or (B, n) interval arrays with n = {self.n}, got shape {a.shape}",
+            )
+        self.evaluations += len(pop)
+        values = np.asarray(self._fitness(pop), float) if len(pop) else np.zeros(0)
+        return float(values[0]) if single else values
+
+
+def call_optimizer(
+    name: str,
+    solve: Callable,
+    fitness: BatchFitness,
+    bounds: Bounds,
+    rng: np.random.Generator,
+    budget: int,
+    settings: Mapping[str, Any],
+) -> OptimizerResult:
+    """Runs one method through the protocol and checks what it returned.
+
+    Args:
+        name: The method's name or ``module:attribute`` string (for messages and tables).
+        solve: The resolved callable (:func:`dualarm_cli.registry.get_optimizer`).
+        fitness, bounds, rng, budget, settings: As in the module docstring.
+
+    Returns:
+        An :class:`OptimizerResult` with the evaluations counted here and the wall time.
+
+    Raises:
+        PluginError: the result is not one of the accepted types, or its best vector has
+            the wrong shape, is not finite, or lies outside the bounds.
+    """
+    n = len(bounds.lower)
+    counter = EvaluationCounter(fitness, n)
+    start = time.perf_counter()
+    out = solve(counter, bounds, rng, int(budget), MappingProxyType(dict(settings)))
+    wall = time.perf_counter() - start
+    if isinstance(out, OptimizerResult):
+        return out
+    if isinstance(out, Mapping):
+        try:
+            out = SearchResult(**out)
+        except TypeError as exc:
+            raise PluginError(
+                name, f"returned a mapping that is not a SearchResult: {exc}"
+            ) from None
+    if not isinstance(out, SearchResult):
+        raise PluginError(
+            name,
+            f"returned {type(out).__name__}; expected a SearchResult "
+            "(best, best_fitness, evaluations, history_best, history_mean)",
+        )
+    best = np.asarray(out.best, float)
+    if best.shape != (n,):
+        raise PluginError(name, f"returned best of shape {best.shape}; expected ({n},)")
+    if not np.all(np.isfinite(best)):
+        raise PluginError(name, "returned a best vector that is not finite")
+    if np.any(best < bounds.lower - 1e-12) or np.any(best > bounds.upper + 1e-12):
+        raise PluginError(name, "returned a best vector outside the interval bounds")
+    best = bounds.clip(best)
+    f_best = float(counter(best)) if out.best_fitness is None else float(out.best_fitness)
+    hist_b = _history(name, out.history_best, "history_best")
+    hist_m = _history(name, out.history_mean, "history_mean")
+    if hist_m is None and hist_b is not None:
+        hist_m = hist_b
+    mean = out.final_mean_fitness
+    return OptimizerResult(
+        name,
+        best,
+        f_best,
+        float(mean) if mean is not None else f_best,
+        hist_b if hist_b is not None else np.array([f_best]),
+        hist_m if hist_m is not None else np.array([f_best]),
+        counter.evaluations,
+        wall,
+    )
+
+
+def _history(name: str, values, field: str) -> np.ndarray | None:
+    if values is None:
+        return None
+    h = np.asarray(values, float).ravel()
+    if len(h) == 0 or not np.all(np.isfinite(h)):
+        raise PluginError(name, f"returned an empty or non-finite {field}")
+    return h
