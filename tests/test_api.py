@@ -40,7 +40,8 @@ def test_library_subpackages_do_not_import_the_configs(sub):
         f"pkg = importlib.import_module('dualarm_cli.{sub}')\n"
         "for m in pkgutil.iter_modules(pkg.__path__):\n"
         "    importlib.import_module(f'{pkg.__name__}.{m.name}')\n"
-        "bad = sorted(n for n in sys.modules if n == 'pydantic' or n.startswith('dualarm_cli.config'))\n"
+        "bad = sorted(n for n in sys.modules\n"
+        "             if n == 'pydantic' or n.startswith('dualarm_cli.config'))\n"
         "print(json.dumps(bad))"
     )
     assert res == []
