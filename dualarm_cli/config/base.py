@@ -17,6 +17,7 @@ import yaml
 from pydantic import AfterValidator, BaseModel, ConfigDict, ValidationError
 
 from dualarm_cli.errors import ConfigError
+from dualarm_cli.robot.iiwa14_data import N_JOINTS
 
 M = TypeVar("M", bound=BaseModel)
 OVERRIDE_SOURCE = "--set"
@@ -44,9 +45,9 @@ def _all_positive(v: tuple[float, ...]) -> tuple[float, ...]:
 
 
 Vec3 = Annotated[tuple[float, ...], AfterValidator(_length(3))]
-Vec7 = Annotated[tuple[float, ...], AfterValidator(_length(7))]
+Vec7 = Annotated[tuple[float, ...], AfterValidator(_length(N_JOINTS))]
 PositiveVec7 = Annotated[
-    tuple[float, ...], AfterValidator(_length(7)), AfterValidator(_all_positive)
+    tuple[float, ...], AfterValidator(_length(N_JOINTS)), AfterValidator(_all_positive)
 ]
 
 

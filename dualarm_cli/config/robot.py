@@ -6,8 +6,7 @@ from pydantic import Field, model_validator
 
 from dualarm_cli import paper
 from dualarm_cli.config.base import StrictModel, Vec3, Vec7
-from dualarm_cli.robot.dual import DualArmSpec
-from dualarm_cli.robot.ik import IKSettings
+from dualarm_cli.robot.spec import DualArmSpec, IKSettings
 
 
 class RobotConfig(StrictModel):

@@ -6,30 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from dualarm_cli import paper
 from dualarm_cli.robot.model import Arm, translation
-
-
-@dataclass(frozen=True)
-class DualArmSpec:
-    """Where the two arms stand and start (paper §5.1; defaults are the paper's).
-
-    Attributes:
-        model_file: Single-arm MJCF: a name in the package's ``robot/models`` or a path.
-        left_base_xyz_m, right_base_xyz_m: Bases in the world frame [m].
-        q_left_start_rad: Start joints of the master arm [rad], 7 values.
-        q_right_start_rad: Start joints of the slave [rad]; ``None`` = −q_left (§5.1).
-    """
-
-    model_file: str = "iiwa14.xml"
-    left_base_xyz_m: tuple[float, ...] = paper.LEFT_BASE_XYZ_M
-    right_base_xyz_m: tuple[float, ...] = paper.RIGHT_BASE_XYZ_M
-    q_left_start_rad: tuple[float, ...] = paper.Q_LEFT_START_RAD
-    q_right_start_rad: tuple[float, ...] | None = None
-
-    @property
-    def q_right_start(self) -> tuple[float, ...]:
-        return self.q_right_start_rad or tuple(-q for q in self.q_left_start_rad)
+from dualarm_cli.robot.spec import DualArmSpec
 
 
 @dataclass(frozen=True)

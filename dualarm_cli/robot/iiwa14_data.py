@@ -59,6 +59,9 @@ URDF_JOINTS: tuple[tuple[tuple[float, ...], tuple[float, ...]], ...] = (
     ((0.0, 0.081, 0.0), (-np.pi / 2, np.pi, 0.0)),
 )
 
+#: Joints of one arm: the one definition the package uses (``robot.model.NQ``).
+N_JOINTS = 7
+
 Q_LIMIT_DEG = np.array([170.0, 120.0, 170.0, 120.0, 170.0, 120.0, 175.0])
 DQ_LIMIT_DEG_S = np.array([85.0, 85.0, 100.0, 75.0, 130.0, 135.0, 135.0])
 TAU_LIMIT_NM = np.array([320.0, 320.0, 176.0, 176.0, 110.0, 40.0, 40.0])

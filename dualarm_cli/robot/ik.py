@@ -9,30 +9,13 @@ are kept inside their limits.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
 
 from dualarm_cli.robot.model import Arm, se3
-
-
-@dataclass(frozen=True)
-class IKSettings:
-    """Damped least squares on the SE(3) error.
-
-    Attributes:
-        tolerance: Stop when ‖log6 error‖ ≤ this (m and rad, as a twist norm).
-        max_iterations: Iterations before giving up.
-        damping: Levenberg damping λ² (unitless).
-        max_step_rad: Largest joint step per iteration [rad].
-    """
-
-    tolerance: float = 1e-10
-    max_iterations: int = 200
-    damping: float = 1e-10
-    max_step_rad: float = 0.2
+from dualarm_cli.robot.spec import IKSettings
 
 
 class IKResult(NamedTuple):

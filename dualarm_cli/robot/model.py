@@ -16,10 +16,11 @@ import pinocchio as pin
 
 from dualarm_cli._mujoco import mujoco
 from dualarm_cli.errors import ModelError
+from dualarm_cli.robot.iiwa14_data import N_JOINTS
 
 MODEL_DIR = Path(__file__).parent / "models"
 FLANGE = "flange"
-NQ = 7
+NQ = N_JOINTS
 
 
 def resolve_model_file(name: str | Path) -> Path:
