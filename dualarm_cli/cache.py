@@ -24,7 +24,9 @@ written by this tool: point it only at folders you own.
 
 from __future__ import annotations
 
+import ast
 import hashlib
+import importlib.util
 import json
 import logging
 import os
@@ -84,27 +86,88 @@ def canonical_json(obj: Any) -> str:
 
 @lru_cache(maxsize=16)
 def source_fingerprint(parts: tuple[str, ...] = ("",)) -> str:
-    """SHA-256 over the ``*.py`` and ``*.xml`` files of some parts of the package.
+    """SHA-256 over the code of some parts of the package (and of plug-in modules).
 
     Args:
-        parts: Sub-folders or files relative to the package (``"optimize"``,
-            ``"config/optimize.py"``); ``""`` is the whole package.
+        parts: Each either a sub-folder or file relative to the package (``"optimize"``,
+            ``"config/optimize.py"``; ``""`` is the whole package), or a module name
+            (``"dualarm_cli.pipeline.control"``, ``"mypkg.controllers"``): the module's
+            file and, for a module of the package, every package module it imports,
+            transitively (:func:`module_files`), plus the package's ``*.xml`` models.
     """
     root = Path(dualarm_cli.__file__).resolve().parent
-    files: set[Path] = set()
+    files: dict[str, Path] = {}
     for part in parts:
         base = root / part
         if base.is_file():
-            files.add(base)
+            files[str(base.relative_to(root))] = base
+        elif base.is_dir():
+            for p in (p for pattern in SOURCE_PATTERNS for p in base.rglob(pattern)):
+                files[str(p.relative_to(root))] = p
         else:
-            files.update(p for pattern in SOURCE_PATTERNS for p in base.rglob(pattern))
+            files.update(module_files(part))
+            files.update({str(p.relative_to(root)): p for p in root.rglob("*.xml")})
     digest = hashlib.sha256()
-    for path in sorted(files):
-        digest.update(str(path.relative_to(root)).encode())
+    for name in sorted(files):
+        digest.update(name.encode())
         digest.update(b"\0")
-        digest.update(path.read_bytes())
+        digest.update(files[name].read_bytes())
         digest.update(b"\0")
     return digest.hexdigest()
+
+
+def module_files(name: str) -> dict[str, Path]:
+    """The file of module ``name`` and of every ``dualarm_cli`` module it imports, followed
+    recursively (absolute and relative imports, at any depth of the code: an import inside
+    a function is code the module may run), keyed by module name.
+
+    Raises:
+        ValueError: ``name`` is not an importable module with a source file.
+    """
+    found: dict[str, Path] = {}
+    todo = [name]
+    while todo:
+        mod = todo.pop()
+        if mod in found:
+            continue
+        try:
+            spec = importlib.util.find_spec(mod)
+        except (ImportError, ValueError):  # ``from module import function``: not a module
+            spec = None
+        if spec is None or not spec.origin or not spec.origin.endswith(".py"):
+            if mod == name:
+                raise ValueError(f"cache source {name!r}: no such module with a .py file")
+            continue  # a name imported from a package that is not a module (a function)
+        found[mod] = Path(spec.origin)
+        package = mod if spec.submodule_search_locations else mod.rpartition(".")[0]
+        for parent in _parents(mod):
+            todo.append(parent)
+        for target in _imports(Path(spec.origin), package):
+            if target.split(".")[0] == "dualarm_cli":
+                todo.append(target)
+    return found
+
+
+def _parents(mod: str) -> list[str]:
+    parts = mod.split(".")
+    return [".".join(parts[:i]) for i in range(1, len(parts))]
+
+
+def _imports(path: Path, package: str) -> list[str]:
+    """Module names a source file imports (``from a import b`` gives ``a`` and ``a.b``)."""
+    out = []
+    for node in ast.walk(ast.parse(path.read_bytes(), str(path))):
+        if isinstance(node, ast.Import):
+            out.extend(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            if node.level:
+                base = package.split(".")[: len(package.split(".")) - node.level + 1]
+                module = ".".join(base + ([node.module] if node.module else []))
+            else:
+                module = node.module or ""
+            out.append(module)
+            out.extend(f"{module}.{alias.name}" for alias in node.names)
+    return out
 
 
 def file_digest(path: Path) -> str:
@@ -119,8 +182,8 @@ def make_key(stage: str, task: Any, seed: Any, sources: tuple[str, ...] = ("",))
         stage: Kind of work, e.g. ``optimize.trial``; also the entry's sub-folder.
         task: Everything the work reads (models, arrays, numbers, mappings of them).
         seed: Its random seed (``int``, ``SeedSequence`` or ``None``).
-        sources: The parts of the package whose code computes it
-            (:func:`source_fingerprint`); default the whole package.
+        sources: The parts of the package whose code computes it, as folders or module
+            names (:func:`source_fingerprint`); default the whole package.
 
     Returns:
         The stage and the hex SHA-256 of the canonical JSON of all of it.

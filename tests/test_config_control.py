@@ -67,7 +67,7 @@ def test_the_default_experiment_is_the_papers_single_arm_test():
         (SimulationConfig, "initial_state", "flying", "'on_reference' or 'rest'"),
         (SimulationConfig, "armature_kgm2", (0.1,) * 6 + (-0.1,), "must be ≥ 0"),
         (RunConfig, "name", "Bad Name", "should match pattern"),
-        (RunConfig, "controller", "lqr", "'blf', 'pd' or 'computed_torque'"),
+        (RunConfig, "controller", "lqr", "lqr: unknown controller; expected one of blf, computed_torque"),
         (DisturbanceConfig, "sine_frequency_rad_s", 0.0, "greater than 0"),
         (DisturbanceConfig, "sine_amplitude_nm", (-1.0,) * 7, "must be ≥ 0"),
         (DisturbanceConfig, "step_time_s", -1.0, "greater than or equal to 0"),

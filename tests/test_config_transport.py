@@ -69,7 +69,7 @@ def test_the_default_experiment_is_the_papers_lift_with_the_code_defaults():
         (BoxConfig, "load_ramp_start_s", -1.0, "greater than or equal to 0"),
         (BoxConfig, "load_ramp_s", -1.0, "greater than or equal to 0"),
         (TransportRunConfig, "name", "Bad Name", "should match pattern"),
-        (TransportRunConfig, "controller", "lqr", "'blf', 'pd' or 'computed_torque'"),
+        (TransportRunConfig, "controller", "lqr", "lqr: unknown controller; expected one of blf, computed_torque"),
         (TransportRunConfig, "box_model", "full", "'none', 'half_at_grasp' or 'half_at_centre'"),
         (TransportRunConfig, "label", "x" * 81, "at most 80"),
         (CameraConfig, "lookat_m", (0.0, 0.0), "exactly 3"),

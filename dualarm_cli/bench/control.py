@@ -11,7 +11,6 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-import mujoco
 import numpy as np
 import pandas as pd
 
@@ -20,6 +19,7 @@ from dualarm_cli.config.base import load_config
 from dualarm_cli.config.control import ControlStageConfig
 from dualarm_cli.pipeline.control import Case, build_controller, prepare, run_case
 from dualarm_cli.sim import build_model
+from dualarm_cli.sim._gl import mujoco
 
 EXPERIMENT = Path("experiments/control.yaml")
 RUNS = ("pd", "blf", "computed_torque")

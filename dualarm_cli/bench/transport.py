@@ -15,7 +15,6 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-import mujoco
 import numpy as np
 import pandas as pd
 
@@ -24,6 +23,7 @@ from dualarm_cli.config.base import load_config
 from dualarm_cli.config.transport import TransportStageConfig
 from dualarm_cli.pipeline.transport import prepare
 from dualarm_cli.pipeline.transport_run import run_transport, scene_for
+from dualarm_cli.sim._gl import mujoco
 
 EXPERIMENT = Path("experiments/transport.yaml")
 TARGET = 20.0

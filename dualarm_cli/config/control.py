@@ -8,12 +8,29 @@ and ``bounds`` (the §6 test: ``θd = sin t``, ``(0.2 θd − 3, 1.2 θd + 0.8)`
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import TYPE_CHECKING, Annotated, Literal
 
+import numpy as np
 from pydantic import AfterValidator, Field, model_validator
 
+from dualarm_cli import paper
 from dualarm_cli.config.base import PositiveVec7, StrictModel, Vec3, Vec7
+from dualarm_cli.config.common import (
+    BaseRunConfig,
+    RunName,
+    check_control_period,
+    check_proposed,
+    check_runs,
+)
 from dualarm_cli.config.robot import RobotConfig
+
+if TYPE_CHECKING:  # the library is imported when a config is converted, not when loaded
+    from dualarm_cli.control.blf_pd import BLFGains
+    from dualarm_cli.control.computed_torque import ComputedTorqueGains
+    from dualarm_cli.control.pd import PDGains
+    from dualarm_cli.control.reference import AffineBounds
+
+_G, _T = paper.GAINS, paper.SINGLE_ARM
 
 
 def _non_negative(v: tuple[float, ...]) -> tuple[float, ...]:
@@ -23,20 +40,21 @@ def _non_negative(v: tuple[float, ...]) -> tuple[float, ...]:
 
 
 NonNegVec7 = Annotated[Vec7, AfterValidator(_non_negative)]
-RunName = Annotated[str, Field(pattern=r"^[a-z][a-z0-9_]*$", max_length=40)]
 
 
 class BLFConfig(StrictModel):
     """Barrier-Lyapunov PD of eqs (15)–(21); defaults are the paper's §6 gains."""
 
-    k1: float = Field(0.1, gt=0, le=1e3, description="k_1i of α, eq (15) [1/s].")
-    beta: float = Field(0.2, gt=0, le=1e3, description="β_i of s_i, eq (15) [1/s²].")
-    k2: float = Field(30.0, gt=0.5, le=1e4, description="K_2i of eq (21) [1/s]; > 0.5 (eq 24).")
-    k3: float = Field(5.0, ge=0, le=1e4, description="Adaptive-law factor k3 (rate) [1/s²].")
-    k4: float = Field(1.0, ge=0, le=1e4, description="Adaptive-law factor k4 (leakage) [1/s].")
-    kf_scale: float = Field(0.4, gt=0, le=100, description="K_f = kf_scale · diag(kf_diag).")
+    k1: float = Field(_G.k1, gt=0, le=1e3, description="k_1i of α, eq (15) [1/s].")
+    beta: float = Field(_G.beta, gt=0, le=1e3, description="β_i of s_i, eq (15) [1/s²].")
+    k2: float = Field(_G.k2, gt=0.5, le=1e4, description="K_2i of eq (21) [1/s]; > 0.5 (eq 24).")
+    k3: float = Field(_G.k3, ge=0, le=1e4, description="Adaptive-law factor k3 (rate) [1/s²].")
+    k4: float = Field(_G.k4, ge=0, le=1e4, description="Adaptive-law factor k4 (leakage) [1/s].")
+    kf_scale: float = Field(
+        _G.kf_scale, gt=0, le=100, description="K_f = kf_scale · diag(kf_diag)."
+    )
     kf_diag: PositiveVec7 = Field(
-        (3.0, 4.0, 4.0, 4.0, 4.0, 3.0, 2.0),
+        _G.kf_diag,
         description="Diagonal pattern of K_f [kg·m² / kf_scale].",
     )
     p: int = Field(1, ge=1, le=8, description="Barrier exponent p (integer, Lemma 1).")
@@ -49,6 +67,25 @@ class BLFConfig(StrictModel):
     @property
     def kf(self) -> tuple[float, ...]:
         return tuple(self.kf_scale * x for x in self.kf_diag)
+
+    def to_gains(self, copies: int = 1) -> BLFGains:
+        """The library's gains, for ``copies`` arms side by side (per-joint arrays tiled:
+        a 14-joint slot for two arms)."""
+        from dualarm_cli.control.blf_pd import BLFGains
+
+        n = len(self.kf_diag) * copies
+        return BLFGains(
+            k1=np.full(n, self.k1),
+            beta=np.full(n, self.beta),
+            k2=np.full(n, self.k2),
+            kf=np.tile(np.array(self.kf), copies),
+            k3=self.k3,
+            k4=self.k4,
+            p=self.p,
+            adaptive_law=self.adaptive_law,
+            barrier_gain=self.barrier_gain,
+            xi_max=self.xi_max,
+        )
 
 
 class PDConfig(StrictModel):
@@ -70,6 +107,15 @@ class PDConfig(StrictModel):
             raise ValueError("kp_nm_rad/kd_nms_rad are only used with tuning 'explicit'")
         return self
 
+    def explicit_gains(self) -> PDGains | None:
+        """The explicit gains (inertia NaN: not designed), or ``None`` for pole placement."""
+        from dualarm_cli.control.pd import PDGains
+
+        if self.tuning != "explicit":
+            return None
+        kp, kd = np.array(self.kp_nm_rad), np.array(self.kd_nms_rad)
+        return PDGains(kp, kd, np.full(len(kp), np.nan))
+
 
 class ComputedTorqueConfig(StrictModel):
     """Computed torque: error dynamics ë + 2ζω ė + ω² e = 0 with a perfect model."""
@@ -77,6 +123,11 @@ class ComputedTorqueConfig(StrictModel):
     bandwidth_rad_s: float = Field(10.0, gt=0, le=500, description="ω [rad/s].")
     damping_ratio: float = Field(1.0, gt=0, le=10, description="ζ.")
     include_damping: bool = Field(True, description="Compensate the MJCF's joint damping.")
+
+    def to_gains(self) -> ComputedTorqueGains:
+        from dualarm_cli.control.computed_torque import ComputedTorqueGains
+
+        return ComputedTorqueGains(self.bandwidth_rad_s, self.damping_ratio, self.include_damping)
 
 
 class ControllersConfig(StrictModel):
@@ -88,8 +139,8 @@ class ControllersConfig(StrictModel):
 class ReferenceConfig(StrictModel):
     """``θd = offset + A sin(ω t + φ)`` on every joint (§6: A = 1 rad, ω = 1 rad/s)."""
 
-    amplitude_rad: float = Field(1.0, ge=0, le=3.2)
-    frequency_rad_s: float = Field(1.0, gt=0, le=100)
+    amplitude_rad: float = Field(_T.amplitude_rad, ge=0, le=3.2)
+    frequency_rad_s: float = Field(_T.frequency_rad_s, gt=0, le=100)
     offset_rad: float = Field(0.0, ge=-3.2, le=3.2)
     phase_rad: float = Field(0.0, ge=-7, le=7)
 
@@ -97,10 +148,17 @@ class ReferenceConfig(StrictModel):
 class BoundsConfig(StrictModel):
     """Output bounds ``k_low = g_l θd + o_l``, ``k_high = g_h θd + o_h`` (§6: 0.2, −3, 1.2, 0.8)."""
 
-    lower_gain: float = Field(0.2, ge=-10, le=10)
-    lower_offset_rad: float = Field(-3.0, ge=-10, le=10)
-    upper_gain: float = Field(1.2, ge=-10, le=10)
-    upper_offset_rad: float = Field(0.8, ge=-10, le=10)
+    lower_gain: float = Field(_T.lower_gain, ge=-10, le=10)
+    lower_offset_rad: float = Field(_T.lower_offset_rad, ge=-10, le=10)
+    upper_gain: float = Field(_T.upper_gain, ge=-10, le=10)
+    upper_offset_rad: float = Field(_T.upper_offset_rad, ge=-10, le=10)
+
+    def to_bounds(self) -> AffineBounds:
+        from dualarm_cli.control.reference import AffineBounds
+
+        return AffineBounds(
+            self.lower_gain, self.lower_offset_rad, self.upper_gain, self.upper_offset_rad
+        )
 
 
 class SimulationConfig(StrictModel):
@@ -122,13 +180,7 @@ class SimulationConfig(StrictModel):
 
     @model_validator(mode="after")
     def _rates_consistent(self) -> SimulationConfig:
-        period = 1.0 / self.control_rate_hz
-        ratio = period / self.timestep_s
-        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
-            raise ValueError(
-                f"the control period 1/control_rate_hz = {period:g} s must be a "
-                f"whole multiple of timestep_s = {self.timestep_s:g} s"
-            )
+        period = check_control_period(self.timestep_s, self.control_rate_hz)
         if period > self.duration_s:
             raise ValueError("duration_s must be at least one control period")
         return self
@@ -138,22 +190,15 @@ class SimulationConfig(StrictModel):
         return round(1.0 / (self.control_rate_hz * self.timestep_s))
 
 
-class RunConfig(StrictModel):
-    """One controller variant on the nominal scene."""
+class RunConfig(BaseRunConfig):
+    """One controller variant (built-in or plug-in) on the nominal scene."""
 
-    name: RunName
-    controller: Literal["blf", "pd", "computed_torque"]
-    gravity_compensation: bool = Field(True, description="Add Pinocchio's g(q) (blf, pd).")
     pd_gains: Literal["tuned", "blf_linear"] = Field(
         "tuned", description="pd only: controllers.pd gains, or the barrier PD's linear part."
     )
-    required: bool = Field(True, description="The stage fails (exit 2) if this run blows up.")
-    label: str | None = Field(None, max_length=80, description="Legend text; default the name.")
 
     @model_validator(mode="after")
-    def _ct_has_model(self) -> RunConfig:
-        if self.controller == "computed_torque" and not self.gravity_compensation:
-            raise ValueError("computed_torque always uses the full model, gravity included")
+    def _pd_only(self) -> RunConfig:
         if self.controller != "pd" and self.pd_gains != "tuned":
             raise ValueError("pd_gains applies to controller 'pd' only")
         return self
@@ -257,16 +302,10 @@ class ControlStageConfig(StrictModel):
 
     @model_validator(mode="after")
     def _names_and_bounds(self) -> ControlStageConfig:
-        names = [r.name for r in self.runs]
-        if len(set(names)) != len(names):
-            raise ValueError(f"run names must be unique, got {names}")
-        by_name = {r.name: r for r in self.runs}
-        for field in ("baseline_run", "proposed_run", "model_based_run"):
-            value = getattr(self, field)
-            if value is not None and value not in by_name:
-                raise ValueError(f"{field} {value!r} is not a run; runs are: {', '.join(names)}")
-        if by_name[self.proposed_run].controller != "blf":
-            raise ValueError(f"proposed_run {self.proposed_run!r} must use controller 'blf'")
+        fields = ("baseline_run", "proposed_run", "model_based_run")
+        by_name = check_runs(self.runs, {f: getattr(self, f) for f in fields})
+        check_proposed(by_name, self.proposed_run)
+        names = list(by_name)
         unknown = [r for r in self.robustness.runs if r not in by_name]
         if unknown:
             raise ValueError(

@@ -11,28 +11,57 @@ model) and ``render`` (Figure 9 and the animation). Every range is validated.
 
 from __future__ import annotations
 
-from typing import Annotated, Literal
+from typing import Literal
 
 from pydantic import Field, model_validator
 
+from dualarm_cli import paper
 from dualarm_cli.config.base import StrictModel, Vec3
+from dualarm_cli.config.common import (
+    BaseRunConfig,
+    RunName,
+    check_control_period,
+    check_proposed,
+    check_runs,
+)
 from dualarm_cli.config.control import BoundsConfig, ControllersConfig
 from dualarm_cli.config.optimize import OptimizerConfig, TrajectoryConfig
 from dualarm_cli.config.plan import PlannerConfig
 from dualarm_cli.config.robot import RobotConfig
 
-RunName = Annotated[str, Field(pattern=r"^[a-z][a-z0-9_]*$", max_length=40)]
 BoxModelName = Literal["none", "half_at_grasp", "half_at_centre"]
 
 
 class MotionConfig(StrictModel):
-    """Hold, the optimized master trajectory (and its slave), hold (paper §6 timeline)."""
+    """Hold, the master trajectory (and its slave), hold (paper §6 timeline).
+
+    The master's motion is the clamped quintic through the eq (30) waypoints at time
+    intervals (``intervals_csv``, or optimized on the spot), or a user's own joint
+    trajectory sampled in time (``master_csv``, columns ``t, q1 … q7``).
+    """
 
     intervals_csv: str | None = Field(
         None,
         description="CSV with an 'interval_s' column of the N master intervals [s] (as "
         "'optimize' writes best_intervals.csv), relative to the working directory; "
         "null: optimize on the spot with the optimizer section and the seed.",
+    )
+    master_csv: str | None = Field(
+        None,
+        description="CSV of the master's joints sampled in time, columns t [s], q1 … q7 "
+        "[rad]; used instead of the eq (30) path (then intervals_csv must be null). Checked "
+        "before simulating: start pose, joint ranges, velocity and acceleration limits.",
+    )
+    start_tolerance_rad: float = Field(
+        1e-3,
+        ge=0,
+        le=0.1,
+        description="master_csv: largest allowed |q(t0) − robot.q_left_start_rad| [rad].",
+    )
+    allow_limit_violations: bool = Field(
+        False,
+        description="master_csv: run a trajectory outside the joint, velocity or acceleration "
+        "limits anyway (a warning in summary.json) instead of failing.",
     )
     optimize_trials: int = Field(
         1,
@@ -44,13 +73,22 @@ class MotionConfig(StrictModel):
     time_scale: float = Field(
         1.0, gt=0.05, le=20, description="Every interval × this (< 1: a faster, shorter lift)."
     )
-    hold_before_s: float = Field(4.0, ge=0, le=600, description="Rest before the motion [s].")
-    hold_after_s: float = Field(4.0, ge=0, le=600, description="Rest after the motion [s].")
+    hold_before_s: float = Field(
+        paper.TRANSPORT.motion_start_s, ge=0, le=600, description="Rest before the motion [s]."
+    )
+    # The paper's Figure 10 shows a rest after the motion without timing it: as long as before.
+    hold_after_s: float = Field(
+        paper.TRANSPORT.motion_start_s, ge=0, le=600, description="Rest after the motion [s]."
+    )
 
     @model_validator(mode="after")
     def _csv_name(self) -> MotionConfig:
-        if self.intervals_csv is not None and not self.intervals_csv.endswith(".csv"):
-            raise ValueError(f"intervals_csv must name a .csv file, got {self.intervals_csv!r}")
+        for field in ("intervals_csv", "master_csv"):
+            value = getattr(self, field)
+            if value is not None and not value.endswith(".csv"):
+                raise ValueError(f"{field} must name a .csv file, got {value!r}")
+        if self.master_csv is not None and self.intervals_csv is not None:
+            raise ValueError("set either intervals_csv or master_csv (the other to null)")
         return self
 
 
@@ -76,13 +114,7 @@ class TransportSimulationConfig(StrictModel):
 
     @model_validator(mode="after")
     def _rates_consistent(self) -> TransportSimulationConfig:
-        period = 1.0 / self.control_rate_hz
-        ratio = period / self.timestep_s
-        if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
-            raise ValueError(
-                f"the control period 1/control_rate_hz = {period:g} s must be a "
-                f"whole multiple of timestep_s = {self.timestep_s:g} s"
-            )
+        check_control_period(self.timestep_s, self.control_rate_hz)
         return self
 
     @property
@@ -117,7 +149,7 @@ class GraspConfig(StrictModel):
 class BoxConfig(StrictModel):
     """The box (paper §6: 10 kg) and how the controllers take up its weight."""
 
-    mass_kg: float = Field(10.0, gt=0, le=40, description="Mass of the box [kg].")
+    mass_kg: float = Field(paper.BOX_MASS_KG, gt=0, le=40, description="Mass of the box [kg].")
     settle_s: float = Field(
         0.5, ge=0, le=10, description="Box settles on its support, arms held, before t = 0 [s]."
     )
@@ -129,22 +161,15 @@ class BoxConfig(StrictModel):
     )
 
 
-class TransportRunConfig(StrictModel):
-    """One controller on both arms with one model of the box."""
+class TransportRunConfig(BaseRunConfig):
+    """One controller (built-in or plug-in) on both arms with one model of the box."""
 
-    name: RunName
-    controller: Literal["blf", "pd", "computed_torque"]
     box_model: BoxModelName = Field(
         "half_at_grasp", description="What each arm's model knows of the box."
     )
-    gravity_compensation: bool = Field(True, description="Add Pinocchio's g(q) (blf, pd).")
-    required: bool = Field(True, description="The stage fails (exit 2) if this run blows up.")
-    label: str | None = Field(None, max_length=80, description="Legend text; default the name.")
 
     @model_validator(mode="after")
     def _consistent(self) -> TransportRunConfig:
-        if self.controller == "computed_torque" and not self.gravity_compensation:
-            raise ValueError("computed_torque always uses the full model, gravity included")
         if not self.gravity_compensation and self.box_model != "none":
             raise ValueError("box_model needs gravity_compensation: true (it lives in g(q))")
         return self
@@ -223,20 +248,12 @@ class TransportStageConfig(StrictModel):
 
     @model_validator(mode="after")
     def _consistent(self) -> TransportStageConfig:
-        names = [r.name for r in self.runs]
-        if len(set(names)) != len(names):
-            raise ValueError(f"run names must be unique, got {names}")
-        by_name = {r.name: r for r in self.runs}
-        for field in ("proposed_run", "baseline_run"):
-            value = getattr(self, field)
-            if value is not None and value not in by_name:
-                raise ValueError(f"{field} {value!r} is not a run; runs are: {', '.join(names)}")
-        if by_name[self.proposed_run].controller != "blf":
-            raise ValueError(f"proposed_run {self.proposed_run!r} must use controller 'blf'")
-        if self.render.run is not None and self.render.run not in by_name:
-            raise ValueError(
-                f"render.run {self.render.run!r} is not a run; runs are: {', '.join(names)}"
-            )
+        refs = {
+            "proposed_run": self.proposed_run,
+            "baseline_run": self.baseline_run,
+            "render.run": self.render.run,
+        }
+        check_proposed(check_runs(self.runs, refs), self.proposed_run)
         ramp_end = self.box.load_ramp_start_s + self.box.load_ramp_s
         if ramp_end > self.motion.hold_before_s + 1e-12:
             raise ValueError(

@@ -18,17 +18,17 @@ is the same law stepped by the runner, with every time-only term precomputed.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
 
-from dualarm_cli.config.control import BLFConfig
+from dualarm_cli import paper
 from dualarm_cli.control.base import check_reference
 from dualarm_cli.control.reference import ErrorBounds, JointReference
 from dualarm_cli.errors import ModelError
-from dualarm_cli.robot.model import Arm
+from dualarm_cli.robot.model import NQ, Arm
 
 ADAPTIVE_LAWS = ("sigma", "integral", "pd_terms", "none")
 
@@ -55,8 +55,8 @@ class BLFGains:
     beta: np.ndarray
     k2: np.ndarray
     kf: np.ndarray
-    k3: float = 5.0
-    k4: float = 1.0
+    k3: float = paper.GAINS.k3
+    k4: float = paper.GAINS.k4
     p: int = 1
     adaptive_law: str = "sigma"
     barrier_gain: float = 1.0
@@ -69,34 +69,33 @@ class BLFGains:
             )
 
 
-def gains_from_config(blf: BLFConfig, copies: int = 1) -> BLFGains:
-    """The gains of a :class:`~dualarm_cli.config.control.BLFConfig`, for ``copies`` arms
-    side by side (per-joint arrays tiled: a 14-joint slot for two arms)."""
-    n = 7 * copies
-    return BLFGains(
-        k1=np.full(n, blf.k1),
-        beta=np.full(n, blf.beta),
-        k2=np.full(n, blf.k2),
-        kf=np.tile(np.array(blf.kf), copies),
-        k3=blf.k3,
-        k4=blf.k4,
-        p=blf.p,
-        adaptive_law=blf.adaptive_law,
-        barrier_gain=blf.barrier_gain,
-        xi_max=blf.xi_max,
-    )
-
-
-def paper_gains(**overrides) -> BLFGains:
-    """The §6 gains: k1 = 0.1, β = 0.2, k2 = 30, k3 = 5, k4 = 1, K_f = 0.4 diag(3,4,4,4,4,3,2)."""
+def paper_gains(dof: int = NQ, **overrides) -> BLFGains:
+    """The §6 gains (:data:`dualarm_cli.paper.GAINS`): k1 = 0.1, β = 0.2, k2 = 30, k3 = 5,
+    k4 = 1, K_f = 0.4 diag(3,4,4,4,4,3,2), for ``dof`` joints (a multiple of 7: the
+    per-joint pattern tiled, one copy per arm); ``overrides`` replace fields."""
+    g = paper.GAINS
     base = dict(
-        k1=np.full(7, 0.1),
-        beta=np.full(7, 0.2),
-        k2=np.full(7, 30.0),
-        kf=0.4 * np.array([3.0, 4, 4, 4, 4, 3, 2]),
+        k1=np.full(dof, g.k1),
+        beta=np.full(dof, g.beta),
+        k2=np.full(dof, g.k2),
+        kf=np.tile(g.kf_scale * np.array(g.kf_diag), _copies(dof)),
+        k3=g.k3,
+        k4=g.k4,
     )
     base.update(overrides)
     return BLFGains(**base)
+
+
+def tile_gains(gains: BLFGains, copies: int) -> BLFGains:
+    """The same gains for ``copies`` arms side by side (per-joint arrays tiled)."""
+    tiled = {f: np.tile(np.asarray(getattr(gains, f)), copies) for f in ("k1", "beta", "k2", "kf")}
+    return replace(gains, **tiled)
+
+
+def _copies(dof: int) -> int:
+    if dof < NQ or dof % NQ:
+        raise ModelError(f"dof must be a positive multiple of {NQ} (one arm or more), got {dof}")
+    return dof // NQ
 
 
 def barrier_rate(ka, kb, dka, dkb, beta) -> np.ndarray:

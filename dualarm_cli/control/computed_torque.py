@@ -8,12 +8,29 @@ Newton–Euler pass of Pinocchio, ``RNEA(q, θ̇, a_ref)``, plus the joints' vis
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import pinocchio as pin
 
 from dualarm_cli.control.base import check_reference
 from dualarm_cli.control.reference import ErrorBounds, JointReference
 from dualarm_cli.robot.model import Arm
+
+
+@dataclass(frozen=True)
+class ComputedTorqueGains:
+    """The outer loop of computed torque.
+
+    Attributes:
+        bandwidth_rad_s: ω of the error dynamics [rad/s], > 0.
+        damping_ratio: ζ of the error dynamics, > 0.
+        include_damping: Add the MJCF's joint damping ``D θ̇`` (the model knows it).
+    """
+
+    bandwidth_rad_s: float = 10.0
+    damping_ratio: float = 1.0
+    include_damping: bool = True
 
 
 class ComputedTorqueController:

@@ -12,38 +12,26 @@ writing everything, so the log survives beside the figures.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import NamedTuple
 
 import numpy as np
 
 from dualarm_cli.cache import CacheKey, ResultCache, file_digest, make_key
 from dualarm_cli.config.base import load_config
 from dualarm_cli.config.control import ControlStageConfig, RunConfig
-from dualarm_cli.control import (
-    AffineBounds,
-    BLFController,
-    ComputedTorqueController,
-    ErrorBounds,
-    JointController,
-    JointReference,
-    PDController,
-    PDGains,
-    sinusoid_reference,
-    tune_pd,
-)
-from dualarm_cli.control.blf_pd import barrier_rate, gains_from_config
-from dualarm_cli.control.metrics import TrackingMetrics, errors, tracking_metrics
+from dualarm_cli.control import JointController, PDGains, sinusoid_reference
+from dualarm_cli.control.blf_pd import barrier_rate
+from dualarm_cli.control.metrics import errors, tracking_metrics
 from dualarm_cli.errors import SimulationError
 from dualarm_cli.io import open_run
 from dualarm_cli.pipeline import control_tables as tables
+from dualarm_cli.pipeline import controllers
+from dualarm_cli.pipeline.control_types import Case, ControlResult, ControlSetup, RunOutcome
 from dualarm_cli.report.progress import progress_bar
-from dualarm_cli.robot.model import Arm, resolve_model_file
+from dualarm_cli.robot.model import NQ, Arm, resolve_model_file
 from dualarm_cli.sim import (
     BlowUpError,
     Payload,
-    SensorNoise,
     SimSettings,
-    SlotLog,
     SlotTask,
     arm_slot,
     build_model,
@@ -53,53 +41,18 @@ from dualarm_cli.sim import (
     simulate,
 )
 
-
-class Case(NamedTuple):
-    """One plant condition: ``nominal`` or a robustness case."""
-
-    name: str
-    payload_kg: float = 0.0
-    disturbance: bool = False
-    noise: bool = False
-
-
-class RunOutcome(NamedTuple):
-    """One simulated run and its metrics.
-
-    Attributes:
-        case, run: Case and run names. log: The (possibly partial) log.
-        metrics: Tracking metrics over the logged steps.
-        failure: ``""`` when completed, else the blow-up message.
-        failure_kind, failure_time_s, failure_joint: Its kind, time [s] and joint (1-based).
-        real_time_factor: Simulated over wall time.
-    """
-
-    case: str
-    run: str
-    log: SlotLog
-    metrics: TrackingMetrics
-    failure: str
-    failure_kind: str
-    failure_time_s: float
-    failure_joint: int
-    real_time_factor: float
-
-    @property
-    def completed(self) -> bool:
-        return not self.failure
-
-
-class ControlSetup(NamedTuple):
-    """What every run shares: the Pinocchio arm, the grid, reference, bounds and PD gains."""
-
-    cfg: ControlStageConfig
-    arm: Arm
-    settings: SimSettings
-    reference: JointReference
-    bounds: ErrorBounds
-    pd_gains: PDGains
-    noise: SensorNoise
-    disturbance: np.ndarray
+__all__ = [
+    "Case",
+    "ControlResult",
+    "ControlSetup",
+    "RunOutcome",
+    "build_controller",
+    "compute_control",
+    "prepare",
+    "run_case",
+    "run_from_cli",
+    "write_outputs",
+]
 
 
 def blf_linear_gains(setup: ControlSetup) -> PDGains:
@@ -108,9 +61,9 @@ def blf_linear_gains(setup: ControlSetup) -> PDGains:
     ``s̄`` is the time average of ``s`` over the run; the barrier term A and the adaptive
     term v̂ are left out, so a run with these gains shows what those two terms add.
     """
-    g, b = gains_from_config(setup.cfg.controllers.blf), setup.bounds
+    g, b = setup.cfg.controllers.blf.to_gains(), setup.bounds
     s_mean = barrier_rate(b.ka, b.kb, b.dka, b.dkb, g.beta).mean(axis=0)
-    return PDGains(g.kf * g.k2 * (g.k1 + s_mean), g.kf * g.k2, np.full(7, np.nan))
+    return PDGains(g.kf * g.k2 * (g.k1 + s_mean), g.kf * g.k2, np.full(NQ, np.nan))
 
 
 def prepare(cfg: ControlStageConfig) -> ControlSetup:
@@ -121,21 +74,15 @@ def prepare(cfg: ControlStageConfig) -> ControlSetup:
     arm = Arm(cfg.robot.model_file)
     r = cfg.reference
     reference = sinusoid_reference(
-        dt * np.arange(n), 7, r.amplitude_rad, r.frequency_rad_s, r.offset_rad, r.phase_rad
+        dt * np.arange(n), NQ, r.amplitude_rad, r.frequency_rad_s, r.offset_rad, r.phase_rad
     )
-    b = cfg.bounds
-    bounds = AffineBounds(
-        b.lower_gain, b.lower_offset_rad, b.upper_gain, b.upper_offset_rad
-    ).error_bounds(reference)
-    p = cfg.controllers.pd
-    if p.tuning == "explicit":
-        pd_gains = PDGains(np.array(p.kp_nm_rad), np.array(p.kd_nms_rad), np.full(7, np.nan))
-    else:
-        samples = reference.q[:: max(1, n // 200)]
-        pd_gains = tune_pd(arm, samples, p.bandwidth_rad_s, p.damping_ratio)
+    bounds = cfg.bounds.to_bounds().error_bounds(reference)
+    pd_gains = controllers.tuned_pd_gains(
+        cfg.controllers.pd, arm, controllers.design_samples(reference)
+    )
     rb = cfg.robustness
     noise = sensor_noise(
-        np.random.default_rng(cfg.seed), n, 7, rb.noise.q_std_rad, rb.noise.dq_std_rad_s
+        np.random.default_rng(cfg.seed), n, NQ, rb.noise.q_std_rad, rb.noise.dq_std_rad_s
     )
     d = rb.disturbance
     disturbance = joint_disturbance(
@@ -146,18 +93,19 @@ def prepare(cfg: ControlStageConfig) -> ControlSetup:
 
 
 def build_controller(setup: ControlSetup, run: RunConfig) -> JointController:
-    """The controller of one run (explicit dispatch on the configured kind)."""
-    cfg, arm = setup.cfg, setup.arm
-    gravity = arm if run.gravity_compensation else None
-    if run.controller == "blf":
-        return BLFController(gains_from_config(cfg.controllers.blf), gravity, run.name)
-    if run.controller == "pd":
-        gains = setup.pd_gains if run.pd_gains == "tuned" else blf_linear_gains(setup)
-        return PDController(gains, gravity, run.name)
-    ct = cfg.controllers.computed_torque
-    return ComputedTorqueController(
-        arm, ct.bandwidth_rad_s, ct.damping_ratio, ct.include_damping, run.name
+    """The controller of one run, built-in or plug-in, through the one factory."""
+    gains = setup.pd_gains if run.pd_gains == "tuned" else blf_linear_gains(setup)
+    context = controllers.make_context(
+        run,
+        setup.cfg.controllers,
+        (setup.arm,),
+        setup.arm,
+        setup.reference,
+        setup.bounds,
+        setup.settings.control_dt_s,
+        gains,
     )
+    return controllers.build_controller(run, context)
 
 
 def run_case(setup: ControlSetup, run: RunConfig, case: Case) -> RunOutcome:
@@ -173,7 +121,7 @@ def run_case(setup: ControlSetup, run: RunConfig, case: Case) -> RunOutcome:
     slot = arm_slot(model)
     if cfg.simulation.armature_kgm2 is not None:
         set_armature(model, slot, cfg.simulation.armature_kgm2)
-    dq0 = ref.dq[0] if cfg.simulation.initial_state == "on_reference" else np.zeros(7)
+    dq0 = ref.dq[0] if cfg.simulation.initial_state == "on_reference" else np.zeros(NQ)
     task = SlotTask(
         slot,
         build_controller(setup, run),
@@ -206,16 +154,10 @@ def robustness_cases(cfg: ControlStageConfig) -> list[Case]:
     return cases
 
 
-class ControlResult(NamedTuple):
-    setup: ControlSetup
-    nominal: dict[str, RunOutcome]
-    robustness: list[RunOutcome]
-
-
 #: Config fields that choose or label runs but do not change any one simulation.
 NOT_IN_KEY = {"runs", "baseline_run", "proposed_run", "model_based_run"}
-#: The code a simulation runs, beside the config it reads (part of the cache key).
-RUN_SOURCES = ("control", "sim", "robot", "config/control.py", "pipeline/control.py")
+#: The module whose imports within the package are the code a simulation runs (cache key).
+RUN_MODULE = "dualarm_cli.pipeline.control"
 
 
 def run_key(cfg: ControlStageConfig, run: RunConfig, case: Case) -> CacheKey:
@@ -229,7 +171,8 @@ def run_key(cfg: ControlStageConfig, run: RunConfig, case: Case) -> CacheKey:
         "case": case._asdict(),
         "model_file": file_digest(resolve_model_file(cfg.robot.model_file)),
     }
-    return make_key("control.run", task, cfg.seed, RUN_SOURCES)
+    sources = (RUN_MODULE, *controllers.controller_modules([run]))
+    return make_key("control.run", task, cfg.seed, sources)
 
 
 def cached_run_case(
@@ -255,6 +198,7 @@ def compute_control(
     With a ``cache``, each simulation done before with the same config is loaded, and each
     new one is stored as soon as it finishes (issue 6 item 5).
     """
+    controllers.resolve_controllers(cfg.runs)  # a bad plug-in fails before any work
     setup = prepare(cfg)
     advance = progress or (lambda: None)
     nominal = {}
@@ -289,7 +233,7 @@ def write_outputs(run_dir, res: ControlResult) -> dict:
     if res.robustness:
         rows = list(res.nominal[n] for n in cfg.robustness.runs) + res.robustness
         run_dir.write_table("robustness", tables.robustness_table(rows), floatfmt=".4g")
-    gains = gains_from_config(cfg.controllers.blf)
+    gains = cfg.controllers.blf.to_gains()
     run_dir.write_table("stability", tables.stability_table(setup, gains), floatfmt=".4g")
     run_dir.write_table("gravity", tables.gravity_table(setup, gains, res.nominal), floatfmt=".4g")
     every = cfg.simulation.log_every

@@ -7,7 +7,7 @@ dict; :mod:`dualarm_cli.pipeline.control` writes them.
 from __future__ import annotations
 
 from collections.abc import Iterable
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -15,12 +15,10 @@ import pandas as pd
 from dualarm_cli.control.blf_pd import BLFGains, barrier_rate
 from dualarm_cli.control.discrete_stability import scan
 from dualarm_cli.control.metrics import errors, headline
-from dualarm_cli.robot.model import Arm
+from dualarm_cli.pipeline.control_types import ControlResult, ControlSetup, RunOutcome
+from dualarm_cli.robot.model import NQ, Arm
 
-if TYPE_CHECKING:
-    from dualarm_cli.pipeline.control import ControlResult, ControlSetup, RunOutcome
-
-JOINTS = [f"j{i}" for i in range(1, 8)]
+JOINTS = [f"j{i}" for i in range(1, NQ + 1)]
 ARMATURE_SCALES = (1.0, 0.5, 0.1, 0.05, 0.0)
 
 
@@ -48,7 +46,7 @@ def per_joint_table(outcomes: Iterable[RunOutcome]) -> pd.DataFrame:
     rows = []
     for out in outcomes:
         m = out.metrics
-        for j in range(7):
+        for j in range(NQ):
             rows.append(
                 {
                     "case": out.case,
@@ -121,7 +119,7 @@ def gravity_table(
     stiffness = gains.kf * (gains.k2 * c + gains.barrier_gain / b.kb.max(axis=0) ** 2)
     df = pd.DataFrame(
         {
-            "joint": np.arange(1, 8),
+            "joint": np.arange(1, NQ + 1),
             "peak_gravity_torque_nm": g,
             "blf_stiffness_nm_rad": stiffness,
             "static_sag_estimate_rad": g / stiffness,
@@ -144,7 +142,7 @@ def timeseries(out: RunOutcome, reference, every: int) -> pd.DataFrame:
     tau = np.clip(log.tau_cmd, -log.tau_max, log.tau_max)
     cols = {"t_s": log.t[idx]}
     for name, arr in (("e1", e1), ("e2", e2), ("tau", tau), ("q", log.q)):
-        for j in range(7):
+        for j in range(NQ):
             cols[f"{name}_j{j + 1}"] = arr[idx, j]
     return pd.DataFrame(cols)
 

@@ -16,7 +16,6 @@ from __future__ import annotations
 
 import logging
 from pathlib import Path
-from typing import NamedTuple
 
 import numpy as np
 import pandas as pd
@@ -24,54 +23,34 @@ import pandas as pd
 from dualarm_cli.config.base import load_config
 from dualarm_cli.config.plan import PlanStageConfig
 from dualarm_cli.config.transport import TransportStageConfig
-from dualarm_cli.control import AffineBounds, ErrorBounds, JointReference
-from dualarm_cli.errors import ConfigError, RenderUnavailableError, SimulationError
+from dualarm_cli.control import JointReference
+from dualarm_cli.errors import ConfigError, DualarmError, RenderUnavailableError, SimulationError
 from dualarm_cli.io import open_run
+from dualarm_cli.pipeline import controllers
 from dualarm_cli.pipeline import transport_tables as tables
-from dualarm_cli.pipeline.transport_run import RunOutcome, run_transport, scene_for
-from dualarm_cli.planning.timeline import DualReference, dual_reference
+from dualarm_cli.pipeline.master_csv import check_master_csv
+from dualarm_cli.pipeline.transport_run import run_transport, scene_for
+from dualarm_cli.pipeline.transport_types import MasterTiming, TransportResult, TransportSetup
+from dualarm_cli.planning.timeline import dual_reference
 from dualarm_cli.report.progress import progress_bar
 from dualarm_cli.robot.dual import DualArm, build_dual_arm
 from dualarm_cli.sim import SimSettings
 from dualarm_cli.trajectory.fitness import make_fitness
 
+__all__ = [
+    "MasterTiming",
+    "TransportResult",
+    "TransportSetup",
+    "compute_transport",
+    "master_from_csv",
+    "master_timing",
+    "prepare",
+    "read_intervals",
+    "run_from_cli",
+    "write_outputs",
+]
+
 log = logging.getLogger(__name__)
-
-
-class MasterTiming(NamedTuple):
-    """The master's time intervals and where they came from.
-
-    Attributes:
-        intervals_s: The N intervals after ``motion.time_scale`` [s] (N,).
-        source: ``file <path>`` or ``optimized on the spot …``.
-        fitness: Eq (9) of the intervals before scaling. peak_velocity_rad_s,
-        peak_acceleration_rad_s2: The master's peaks after scaling (check sampling).
-    """
-
-    intervals_s: np.ndarray
-    source: str
-    fitness: float
-    peak_velocity_rad_s: float
-    peak_acceleration_rad_s2: float
-
-
-class TransportSetup(NamedTuple):
-    """What every run shares: the arms, the reference of both, bounds and timing.
-
-    Attributes:
-        cfg: The config. dual: Both Pinocchio arms. timing: The master's intervals.
-        reference: Both arms' desired motion on the control grid.
-        joint_ref, bounds: Per side, the reference and the error bounds of eq (14).
-        settings: Steps and control period of the runner.
-    """
-
-    cfg: TransportStageConfig
-    dual: DualArm
-    timing: MasterTiming
-    reference: DualReference
-    joint_ref: dict[str, JointReference]
-    bounds: dict[str, ErrorBounds]
-    settings: SimSettings
 
 
 def read_intervals(path: str, n: int) -> np.ndarray:
@@ -129,6 +108,41 @@ def master_timing(cfg: TransportStageConfig, waypoints: np.ndarray) -> MasterTim
         float(fitness(x)),
         float(peaks.velocity[0]),
         float(peaks.acceleration[0]),
+        np.asarray(waypoints, float),
+    )
+
+
+def master_from_csv(cfg: TransportStageConfig, dual: DualArm) -> MasterTiming:
+    """The master's own trajectory (``motion.master_csv``), checked against the start pose,
+    the model's joint ranges and the ``trajectory`` limits (:mod:`.master_csv`)."""
+    m, path = cfg.motion, cfg.motion.master_csv
+    limits = dual.left.limits
+    samples = check_master_csv(
+        path,
+        dual.q_left_start,
+        limits.q_lower,
+        limits.q_upper,
+        cfg.trajectory.max_velocity_rad_s,
+        cfg.trajectory.max_acceleration_rad_s2,
+        m.start_tolerance_rad,
+        m.time_scale,
+        m.allow_limit_violations,
+    )
+    for warning in samples.warnings:
+        log.warning("%s", warning)
+    intervals = np.diff(samples.t_s)
+    try:  # eq (9) of the samples as waypoints, before time_scale, as for the intervals
+        fitness = float(make_fitness(samples.q_rad, cfg.trajectory)(intervals / m.time_scale))
+    except DualarmError:  # no joint moves: eq (9) has nothing to measure
+        fitness = float("nan")
+    return MasterTiming(
+        intervals,
+        f"master_csv {path} ({len(samples.t_s)} samples)",
+        fitness,
+        samples.peak_velocity_rad_s,
+        samples.peak_acceleration_rad_s2,
+        samples.q_rad,
+        samples.warnings,
     )
 
 
@@ -137,15 +151,18 @@ def prepare(cfg: TransportStageConfig) -> TransportSetup:
     from dualarm_cli.pipeline.plan import compute_plan
 
     dual = build_dual_arm(cfg.robot)
-    q_waypoints = compute_plan(
-        PlanStageConfig(robot=cfg.robot, planner=cfg.planner), dual
-    ).waypoints.q_left
-    timing = master_timing(cfg, q_waypoints)
+    if cfg.motion.master_csv is not None:
+        timing = master_from_csv(cfg, dual)
+    else:
+        q_waypoints = compute_plan(
+            PlanStageConfig(robot=cfg.robot, planner=cfg.planner), dual
+        ).waypoints.q_left
+        timing = master_timing(cfg, q_waypoints)
     sim, p = cfg.simulation, cfg.planner
     dt = sim.substeps * sim.timestep_s
     ref = dual_reference(
         dual,
-        q_waypoints,
+        timing.waypoints,
         timing.intervals_s,
         cfg.motion.hold_before_s,
         cfg.motion.hold_after_s,
@@ -159,21 +176,16 @@ def prepare(cfg: TransportStageConfig) -> TransportSetup:
         "left": JointReference(ref.t, ref.q_left, ref.dq_left, ref.ddq_left),
         "right": JointReference(ref.t, ref.q_right, ref.dq_right, ref.ddq_right),
     }
-    b = cfg.bounds
-    affine = AffineBounds(b.lower_gain, b.lower_offset_rad, b.upper_gain, b.upper_offset_rad)
+    affine = cfg.bounds.to_bounds()
     bounds = {side: affine.error_bounds(r) for side, r in joint_ref.items()}
     settings = SimSettings(len(ref.t), dt, sim.substeps, sim.joint_limit_margin_rad)
     return TransportSetup(cfg, dual, timing, ref, joint_ref, bounds, settings)
 
 
-class TransportResult(NamedTuple):
-    setup: TransportSetup
-    outcomes: dict[str, RunOutcome]
-
-
 def compute_transport(cfg: TransportStageConfig, progress=None) -> TransportResult:
     """The reference, then every run (no I/O)."""
     advance = progress or (lambda: None)
+    controllers.resolve_controllers(cfg.runs)  # a bad plug-in fails before the reference
     setup = prepare(cfg)
     advance()
     outcomes = {}

@@ -8,24 +8,23 @@ the paper's "average error").
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any, NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 import pandas as pd
 
+from dualarm_cli import paper
 from dualarm_cli.control.reference import barrier_margin
 from dualarm_cli.io import markdown_table
+from dualarm_cli.pipeline.transport_types import RunOutcome, TransportSetup
+from dualarm_cli.robot.model import NQ
 from dualarm_cli.sim.dual_scene import SIDES
-
-if TYPE_CHECKING:
-    from dualarm_cli.pipeline.transport import TransportSetup
-    from dualarm_cli.pipeline.transport_run import RunOutcome
 
 #: The paper's claims for Figure 10 (§6): metric → (bound, relation).
 PAPER_CLAIMS = {
-    "max_abs_e1_rad": (0.004, "<"),
-    "max_abs_e2_rad_s": (0.03, "<="),
-    "mean_abs_e2_rad_s": (0.01, "<"),
+    "max_abs_e1_rad": (paper.TRANSPORT.max_position_error_rad, "<"),
+    "max_abs_e2_rad_s": (paper.TRANSPORT.max_velocity_error_rad_s, "<="),
+    "mean_abs_e2_rad_s": (paper.TRANSPORT.mean_velocity_error_rad_s, "<"),
 }
 #: The issue's targets for the box: 0.300 ± 0.005 m lift, tilt under 1°.
 LIFT_TARGET_M, LIFT_TOLERANCE_M, TILT_LIMIT_DEG = 0.300, 0.005, 1.0
@@ -59,7 +58,7 @@ def arm_metrics(setup: TransportSetup, out: RunOutcome, side: str) -> dict[str, 
     a, b = out.arms[side], setup.bounds[side]
     n, dt = len(a.q), setup.settings.control_dt_s
     abs_e1, abs_e2 = np.abs(err.e1), np.abs(err.e2)
-    rate = np.abs(np.diff(err.tau, axis=0)) / dt if n > 1 else np.zeros((1, 7))
+    rate = np.abs(np.diff(err.tau, axis=0)) / dt if n > 1 else np.zeros((1, NQ))
     t = out.t[1:] if n > 1 else out.t
     moving = (t >= setup.reference.motion_start_s) & (t <= setup.reference.motion_end_s)
     margin = barrier_margin(err.e1, b.ka[:n], b.kb[:n])
@@ -76,7 +75,7 @@ def arm_metrics(setup: TransportSetup, out: RunOutcome, side: str) -> dict[str, 
         "max_torque_rate_in_motion_nm_s": float(rate[moving].max()) if moving.any() else 0.0,
         "saturated_fraction": float((np.abs(a.tau_cmd) >= a.tau_max).any(axis=1).mean()),
     }
-    row.update({f"peak_tau_j{j + 1}_nm": float(peaks[j]) for j in range(7)})
+    row.update({f"peak_tau_j{j + 1}_nm": float(peaks[j]) for j in range(NQ)})
     return row
 
 
@@ -131,7 +130,7 @@ def transport_table(
 def transport_markdown(table: pd.DataFrame) -> str:
     """The table for reading: peak torques on one line, the paper's claims as a header row."""
     df = table.copy()
-    peaks = [f"peak_tau_j{j}_nm" for j in range(1, 8)]
+    peaks = [f"peak_tau_j{j}_nm" for j in range(1, NQ + 1)]
     df["peak_tau_nm (j1…j7)"] = df[peaks].apply(lambda r: "/".join(f"{v:.1f}" for v in r), axis=1)
     keep = [
         "run",
@@ -217,7 +216,7 @@ def timeseries(setup: TransportSetup, out: RunOutcome, every: int) -> pd.DataFra
     for side in SIDES:
         e = errs[side]
         for name, arr in (("e1", e.e1), ("e2", e.e2), ("tau", e.tau), ("q", out.arms[side].q)):
-            for j in range(7):
+            for j in range(NQ):
                 cols[f"{side}_{name}_j{j + 1}"] = arr[idx, j]
     return pd.DataFrame(cols)
 
@@ -319,5 +318,6 @@ def summary(
         "runs": runs,
         "rendering": rendering,
         "failures": [o.failure for o in outcomes.values() if o.failure],
+        **({"warnings": list(tm.warnings)} if tm.warnings else {}),
         "detail": detail,
     }

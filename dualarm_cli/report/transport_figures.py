@@ -17,8 +17,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from dualarm_cli.sim.dual_scene import SIDES
+
 COLORS = plt.cm.tab10(np.arange(10))
-SIDES = ("left", "right")
 
 
 def figure_9(frames, times_s, label: str):

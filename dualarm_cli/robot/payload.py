@@ -28,11 +28,12 @@ import numpy as np
 import pinocchio as pin
 
 from dualarm_cli.errors import ModelError
-from dualarm_cli.robot.model import Arm
+from dualarm_cli.robot.model import NQ, Arm
 
 BoxModel = Literal["none", "half_at_grasp", "half_at_centre"]
 BOX_MODELS: tuple[str, ...] = ("none", "half_at_grasp", "half_at_centre")
-LAST_JOINT = 7
+#: Pinocchio index of the flange link's joint (0 is the universe, the arm's joints are 1…NQ).
+LAST_JOINT = NQ
 
 
 @dataclass(frozen=True)

@@ -1,5 +1,10 @@
-"""MuJoCo scenes and the closed-loop runner (paper §6)."""
+"""MuJoCo scenes and the closed-loop runner (paper §6).
 
+:mod:`dualarm_cli.sim._gl` is imported first: it imports MuJoCo behind the GL guard, so
+a ``MUJOCO_GL`` this machine cannot honour disables rendering instead of the import.
+"""
+
+from dualarm_cli.sim import _gl  # noqa: F401  (first: the guarded MuJoCo import)
 from dualarm_cli.sim.perturbations import SensorNoise, joint_disturbance, sensor_noise
 from dualarm_cli.sim.runner import BlowUpError, SimResult, SimSettings, SlotLog, SlotTask, simulate
 from dualarm_cli.sim.scene import ArmSlot, Payload, arm_slot, build_model, set_armature

@@ -13,9 +13,9 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-import mujoco
 import numpy as np
 
+from dualarm_cli.sim._gl import mujoco
 from dualarm_cli.sim.dual_scene import SIDES, SceneIndex, box_pose, grasp_forces, squeeze_force
 
 

@@ -11,13 +11,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
-import mujoco
 import numpy as np
 
 from dualarm_cli.errors import ModelError
 from dualarm_cli.robot.model import MODEL_DIR
+from dualarm_cli.sim._gl import mujoco
 
 SCENE_XML = MODEL_DIR / "dual_arm_scene.xml"
+#: The two arm slots of the dual-arm scene, master first (their name prefixes' stems).
 SIDES = ("left", "right")
 
 

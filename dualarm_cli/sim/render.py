@@ -2,7 +2,7 @@
 
 MuJoCo's offscreen renderer needs an OpenGL backend; on a headless machine that is EGL
 (``MUJOCO_GL=egl``, Mesa on the CPU; the Makefile sets it). Where no backend can be made
-(see the guarded import in :mod:`dualarm_cli`) or no context can be created,
+(see the guarded import in :mod:`dualarm_cli.sim._gl`) or no context can be created,
 :func:`render_states` raises :class:`~dualarm_cli.errors.RenderUnavailableError`, which
 callers turn into a one-line warning while every other output is still written.
 """
@@ -13,10 +13,11 @@ import logging
 import os
 from collections.abc import Sequence
 
-import mujoco
 import numpy as np
 
 from dualarm_cli.errors import RenderUnavailableError
+from dualarm_cli.sim import _gl
+from dualarm_cli.sim._gl import mujoco
 
 log = logging.getLogger(__name__)
 
@@ -36,11 +37,9 @@ def render_states(
     Raises:
         RenderUnavailableError: When no GL backend works here (the message says which was tried).
     """
-    import dualarm_cli
-
-    if dualarm_cli.RENDERING_DISABLED_REASON:
+    if _gl.RENDERING_DISABLED_REASON:
         raise RenderUnavailableError(
-            f"offscreen rendering unavailable: {dualarm_cli.RENDERING_DISABLED_REASON}"
+            f"offscreen rendering unavailable: {_gl.RENDERING_DISABLED_REASON}"
         )
     width = min(width, m.vis.global_.offwidth)
     height = min(height, m.vis.global_.offheight)

@@ -18,12 +18,12 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import NamedTuple
 
-import mujoco
 import numpy as np
 
 from dualarm_cli.control.base import JointController
 from dualarm_cli.control.reference import ErrorBounds, JointReference
 from dualarm_cli.errors import ModelError, SimulationError
+from dualarm_cli.sim._gl import mujoco
 from dualarm_cli.sim.perturbations import SensorNoise
 from dualarm_cli.sim.scene import ArmSlot
 
@@ -145,7 +145,9 @@ class _Slot:
 
     def __init__(self, task: SlotTask, data: mujoco.MjData, n: int, margin: float) -> None:
         s = task.slot
-        self.task, self.name, self.margin = task, task.name or task.controller.name, margin
+        # name and uses_barrier are optional for plug-in controllers (control.plugin)
+        self.name = task.name or getattr(task.controller, "name", "")
+        self.task, self.margin = task, margin
         self.q, self.dq = data.qpos[s.qpos], data.qvel[s.dof]
         self.ctrl, self.qfrc = data.ctrl[s.act], data.qfrc_applied[s.dof]
         self.tau_lo, self.tau_hi = -s.tau_max, s.tau_max
@@ -153,7 +155,8 @@ class _Slot:
         self.log_q, self.log_dq, self.log_tau = (np.zeros((n, w)) for _ in range(3))
         self.m1, self.m2, self.qm, self.dqm = (np.empty(w) for _ in range(4))
         stop = task.stop_at_barrier
-        self.stop_barrier = task.controller.uses_barrier if stop is None else stop
+        barrier = getattr(task.controller, "uses_barrier", False)
+        self.stop_barrier = barrier if stop is None else stop
         self.lo = np.broadcast_to(s.q_lower - margin, (n, w))
         self.hi = np.broadcast_to(s.q_upper + margin, (n, w))
         if self.stop_barrier:
@@ -176,7 +179,7 @@ class _CheckFailedError(Exception):
 
 
 def _check_task(task: SlotTask, n: int) -> None:
-    name = task.name or task.controller.name
+    name = task.name or getattr(task.controller, "name", "")
     if len(task.reference.t) < n:
         raise ModelError(
             f"task {name!r}: reference has {len(task.reference.t)} samples, the run needs {n}"

@@ -14,13 +14,11 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
-import mujoco
 import numpy as np
 
 from dualarm_cli.errors import ModelError
-from dualarm_cli.robot.model import resolve_model_file
-
-N_JOINTS = 7
+from dualarm_cli.robot.model import NQ, resolve_model_file
+from dualarm_cli.sim._gl import mujoco
 
 
 @dataclass(frozen=True)
@@ -74,7 +72,7 @@ def arm_slot(model: mujoco.MjModel, prefix: str = "") -> ArmSlot:
             contiguous; the message names it and the prefixes present.
     """
     joints, motors = [], []
-    for i in range(1, N_JOINTS + 1):
+    for i in range(1, NQ + 1):
         j = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"{prefix}joint{i}")
         a = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, f"{prefix}motor{i}")
         if j < 0 or a < 0:
@@ -137,6 +135,6 @@ def build_model(
 def set_armature(model: mujoco.MjModel, slot: ArmSlot, armature_kgm2: Sequence[float]) -> None:
     """Overrides the reflected rotor inertia of one arm's joints in a compiled model [kg·m²]."""
     values = np.asarray(armature_kgm2, float)
-    if values.shape != (N_JOINTS,) or (values < 0).any():
+    if values.shape != (NQ,) or (values < 0).any():
         raise ModelError(f"armature needs 7 values ≥ 0 kg·m², got {values.tolist()}")
     model.dof_armature[slot.dof] = values

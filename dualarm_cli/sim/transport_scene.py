@@ -21,10 +21,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
-import mujoco
 import numpy as np
 
 from dualarm_cli.errors import ModelError
+from dualarm_cli.sim._gl import mujoco
 from dualarm_cli.sim.dual_scene import (
     SIDES,
     SceneIndex,

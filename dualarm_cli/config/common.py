@@ -1,0 +1,100 @@
+"""Config pieces the ``control`` and ``transport`` stages share (paper §4, §6).
+
+Defined once here: the run-name pattern, the controller field (a built-in name or a
+``module:attribute`` plug-in, checked by :func:`dualarm_cli.registry.check_spec`), the
+fields every run has, the control-period check, and the cross-section checks that run
+names are unique and that every field naming a run names one.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from typing import Annotated, Any
+
+from pydantic import AfterValidator, Field, model_validator
+
+from dualarm_cli import registry
+from dualarm_cli.config.base import StrictModel
+from dualarm_cli.errors import PluginError
+
+RunName = Annotated[str, Field(pattern=r"^[a-z][a-z0-9_]*$", max_length=40)]
+BUILTIN_CONTROLLERS = ("blf", "pd", "computed_torque")
+
+
+def _controller_spec(spec: str) -> str:
+    try:
+        return registry.check_spec("controller", spec)
+    except PluginError as exc:  # pydantic reports it as this field's error
+        raise ValueError(str(exc)) from None
+
+
+ControllerSpec = Annotated[str, AfterValidator(_controller_spec)]
+
+
+class BaseRunConfig(StrictModel):
+    """What every run of the control and transport stages has: a name and a controller."""
+
+    name: RunName
+    controller: ControllerSpec = Field(
+        description="blf, pd, computed_torque, an entry point of dualarm.controllers, or a "
+        "module:attribute factory (see dualarm_cli.control.plugin)."
+    )
+    settings: dict[str, Any] = Field(
+        default_factory=dict,
+        description="Passed to a plug-in controller's factory as its second argument.",
+    )
+    gravity_compensation: bool = Field(True, description="Add Pinocchio's g(q) (blf, pd).")
+    required: bool = Field(True, description="The stage fails (exit 2) if this run blows up.")
+    label: str | None = Field(None, max_length=80, description="Legend text; default the name.")
+
+    @property
+    def is_builtin(self) -> bool:
+        return self.controller in BUILTIN_CONTROLLERS
+
+    @model_validator(mode="after")
+    def _builtin_options(self) -> BaseRunConfig:
+        if self.controller == "computed_torque" and not self.gravity_compensation:
+            raise ValueError("computed_torque always uses the full model, gravity included")
+        if self.is_builtin and self.settings:
+            raise ValueError(
+                f"settings apply to plug-in controllers only; {self.controller!r} reads "
+                f"controllers.{self.controller}"
+            )
+        return self
+
+
+def check_control_period(timestep_s: float, control_rate_hz: float) -> float:
+    """The control period [s]; raises ``ValueError`` unless it is a whole multiple of the
+    physics step (the runner holds each torque for a whole number of steps)."""
+    period = 1.0 / control_rate_hz
+    ratio = period / timestep_s
+    if ratio < 1 - 1e-9 or abs(ratio - round(ratio)) > 1e-6:
+        raise ValueError(
+            f"the control period 1/control_rate_hz = {period:g} s must be a "
+            f"whole multiple of timestep_s = {timestep_s:g} s"
+        )
+    return period
+
+
+def check_runs(runs: Iterable[BaseRunConfig], refs: dict[str, str | None]) -> dict[str, Any]:
+    """Runs by name; raises ``ValueError`` on a repeated name or a field naming no run.
+
+    Args:
+        runs: The configured runs.
+        refs: Field name → run name it refers to (``None``: not set).
+    """
+    runs = list(runs)
+    names = [r.name for r in runs]
+    if len(set(names)) != len(names):
+        raise ValueError(f"run names must be unique, got {names}")
+    by_name = {r.name: r for r in runs}
+    for field, value in refs.items():
+        if value is not None and value not in by_name:
+            raise ValueError(f"{field} {value!r} is not a run; runs are: {', '.join(names)}")
+    return by_name
+
+
+def check_proposed(by_name: dict[str, BaseRunConfig], proposed_run: str) -> None:
+    """The proposed run is the paper's law (Figure 8(c)–(d), Figure 10)."""
+    if by_name[proposed_run].controller != "blf":
+        raise ValueError(f"proposed_run {proposed_run!r} must use controller 'blf'")

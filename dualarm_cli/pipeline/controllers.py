@@ -1,0 +1,156 @@
+"""One factory of a run's controller for the control and transport stages (paper §4, §6).
+
+Both stages describe a run the same way (a controller name or ``module:attribute``, its
+``settings``, gravity compensation; transport adds a box model). Here the configs become
+what the library needs: the box models of each arm (:mod:`dualarm_cli.robot.payload`),
+the tuned PD gains, a :class:`~dualarm_cli.control.plugin.ControllerContext`, and the
+controller itself through the registry (:func:`dualarm_cli.registry.get_controller`), so
+a plug-in controller is built exactly where a built-in is. Plug-ins are resolved and
+their torque probed before any simulation: a bad one is one :class:`PluginError` line.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from dualarm_cli import registry
+from dualarm_cli.config.common import BaseRunConfig
+from dualarm_cli.config.control import ControllersConfig, PDConfig
+from dualarm_cli.control.base import JointController
+from dualarm_cli.control.pd import PDGains, tune_pd
+from dualarm_cli.control.plugin import ControllerContext
+from dualarm_cli.control.reference import ErrorBounds, JointReference
+from dualarm_cli.errors import PluginError
+from dualarm_cli.robot.model import Arm
+from dualarm_cli.robot.payload import StackedArms, arm_with_payload, box_share
+from dualarm_cli.sim.dual_scene import SIDES
+
+#: Configurations sampled along the reference to tune PD (pole placement, worst inertia).
+PD_DESIGN_SAMPLES = 200
+
+
+def resolve_controllers(runs: Iterable[BaseRunConfig]) -> dict[str, Any]:
+    """Every run's factory, imported and checked now (before any simulation).
+
+    Raises:
+        PluginError: A controller string names no module, attribute or callable
+            ``(context, settings)``; the message names the string.
+    """
+    return {run.controller: registry.get_controller(run.controller) for run in runs}
+
+
+def controller_modules(runs: Iterable[BaseRunConfig]) -> tuple[str, ...]:
+    """Modules outside the package whose code the runs' controllers run (cache keys)."""
+    names = set()
+    for run in runs:
+        module = getattr(registry.get_controller(run.controller), "__module__", None)
+        if module and not module.startswith("dualarm_cli"):
+            names.add(module)
+    return tuple(sorted(names))
+
+
+def tuned_pd_gains(p: PDConfig, arm: Arm, q_samples: np.ndarray) -> PDGains:
+    """Explicit gains, or pole placement on this arm's inertia (any load included)."""
+    explicit = p.explicit_gains()
+    if explicit is not None:
+        return explicit
+    return tune_pd(arm, q_samples, p.bandwidth_rad_s, p.damping_ratio)
+
+
+def design_samples(reference: JointReference) -> np.ndarray:
+    """The reference's joints thinned to about :data:`PD_DESIGN_SAMPLES` configurations."""
+    return reference.q[:: max(1, len(reference.t) // PD_DESIGN_SAMPLES)]
+
+
+class BoxModels(NamedTuple):
+    """Per side: the arm alone and with its share of the box; stacked versions of both."""
+
+    bare: dict[str, Arm]
+    loaded: dict[str, Arm]
+    bare_stacked: StackedArms
+    loaded_stacked: StackedArms
+
+
+def box_models(
+    arms: dict[str, Arm],
+    box_model: str,
+    box_mass_kg: float,
+    T_flange_box: dict[str, np.ndarray],
+    box_inertia_kgm2: np.ndarray,
+) -> BoxModels:
+    """What each arm's model knows of the box (``none``, ``half_at_grasp``, ``half_at_centre``)."""
+    loaded = {
+        side: arm_with_payload(
+            arms[side], box_share(box_model, box_mass_kg, T_flange_box[side], box_inertia_kgm2)
+        )
+        for side in SIDES
+    }
+    return BoxModels(
+        arms,
+        loaded,
+        StackedArms(arms["left"], arms["right"]),
+        StackedArms(loaded["left"], loaded["right"]),
+    )
+
+
+def make_context(
+    run: BaseRunConfig,
+    controllers: ControllersConfig,
+    arms: Sequence[Arm],
+    model: Any,
+    reference: JointReference,
+    bounds: ErrorBounds | None,
+    control_dt_s: float,
+    pd_gains: PDGains,
+) -> ControllerContext:
+    """The context of one run on one slot of ``len(arms)`` arms (joints in arm order)."""
+    return ControllerContext(
+        run_name=run.name,
+        arms=tuple(arms),
+        model=model,
+        dof=sum(a.model.nv for a in arms),
+        control_dt_s=float(control_dt_s),
+        gravity=model if run.gravity_compensation else None,
+        reference=reference,
+        bounds=bounds,
+        tau_max=np.concatenate([a.limits.tau_max for a in arms]),
+        blf_gains=controllers.blf.to_gains(len(arms)),
+        pd_gains=pd_gains,
+        computed_torque=controllers.computed_torque.to_gains(),
+    )
+
+
+def build_controller(run: BaseRunConfig, context: ControllerContext) -> JointController:
+    """The run's controller from its factory; a plug-in's is probed before it is used."""
+    ctrl = registry.get_controller(run.controller)(context, dict(run.settings))
+    if not registry.is_builtin("controller", run.controller):
+        probe(run.controller, ctrl, context)
+    return ctrl
+
+
+def probe(spec: str, ctrl: Any, context: ControllerContext) -> None:
+    """Checks a plug-in's controller: ``start``/``torque`` exist and ``torque`` gives
+    ``dof`` finite values on the reference's first sample (``start`` runs again later).
+
+    Raises:
+        PluginError: One line naming ``spec`` and what was expected.
+    """
+    expected = "an object with start(reference, bounds, dt) and torque(k, q, dq)"
+    if not (callable(getattr(ctrl, "start", None)) and callable(getattr(ctrl, "torque", None))):
+        kind = type(ctrl).__name__
+        raise PluginError(spec, f"the factory returned a {kind}; expected {expected}")
+    ref = context.reference
+    try:
+        ctrl.start(ref, context.bounds, context.control_dt_s)
+        tau = np.asarray(ctrl.torque(0, ref.q[0].copy(), ref.dq[0].copy()), dtype=float)
+    except Exception as exc:  # the plug-in's own failure, reported as one line
+        what = f"{type(exc).__name__}: {exc}"
+        raise PluginError(spec, f"probing the controller raised {what}") from None
+    if tau.shape != (context.dof,) or not np.all(np.isfinite(tau)):
+        raise PluginError(
+            spec,
+            f"torque() returned shape {tau.shape}; expected {context.dof} finite torques [N·m]",
+        )

@@ -1,0 +1,196 @@
+"""A user's own master trajectory, ``t, q1 … q7``, checked before the lift (paper §2, §6).
+
+Instead of time intervals over the eq (30) path, the transport stage can take the
+master's (left arm's) joints sampled in time. The master then follows the clamped
+quintic through the samples — zero velocity and acceleration at both ends, the spline
+:func:`dualarm_cli.planning.timeline.master_reference` builds from any waypoints and
+intervals — and the slave follows through the grasp as for the planned path (IK at every
+control step). Velocities and accelerations are *derived from that same spline*
+(evaluated at every sample and :data:`CHECK_POINTS_PER_INTERVAL` points between), so what
+is checked is exactly what the controllers are asked to track.
+
+Checked before any simulation, each failure one line naming the file, the data row
+(1-based, header excluded), the joint and the value:
+
+* columns ``t, q1 … q7``, 3 to :data:`MAX_ROWS` rows, every value finite;
+* times strictly increasing, the motion at most :data:`MAX_DURATION_S` long (a typo such
+  as ``1e10`` s is an error here, not an out-of-memory later);
+* the first sample equal to ``robot.q_left_start_rad`` within ``motion.start_tolerance_rad``
+  (the grasp ``T_LR`` of eq (3) is fixed at that pose);
+* positions inside the model's joint ranges, |velocity| ≤ ``trajectory.max_velocity_rad_s``
+  and |acceleration| ≤ ``trajectory.max_acceleration_rad_s2`` (eq (8)'s limits). With
+  ``motion.allow_limit_violations`` these three become warnings (in ``summary.json``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import NamedTuple
+
+import numpy as np
+import pandas as pd
+
+from dualarm_cli.errors import ConfigError
+from dualarm_cli.planning.timeline import clamped_quintic
+from dualarm_cli.robot.model import NQ
+
+FIELD = "motion.master_csv"
+COLUMNS = ("t", *(f"q{j}" for j in range(1, NQ + 1)))
+MAX_ROWS = 100_000
+#: Longest master motion [s]: the holds are capped at 600 s each, the motion likewise.
+MAX_DURATION_S = 600.0
+#: Points per sample interval (besides the samples) where velocity and acceleration are checked.
+CHECK_POINTS_PER_INTERVAL = 16
+
+
+class MasterSamples(NamedTuple):
+    """The master's samples, shifted to start at 0 s and scaled by ``motion.time_scale``.
+
+    Attributes:
+        t_s: Times [s] (n,), t_s[0] = 0. q_rad: Joints [rad] (n, 7).
+        peak_velocity_rad_s, peak_acceleration_rad_s2: Largest |q̇|, |q̈| of the spline.
+        warnings: Limit violations let through (``allow_limit_violations``).
+    """
+
+    t_s: np.ndarray
+    q_rad: np.ndarray
+    peak_velocity_rad_s: float
+    peak_acceleration_rad_s2: float
+    warnings: tuple[str, ...]
+
+
+def _table(path: str) -> tuple[np.ndarray, np.ndarray]:
+    p = Path(path)
+    if not p.is_file():
+        raise ConfigError(path, FIELD, "file not found")
+    try:
+        df = pd.read_csv(p)
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
+        raise ConfigError(path, FIELD, f"cannot read CSV: {exc}") from None
+    df.columns = [str(c).strip() for c in df.columns]
+    missing = [c for c in COLUMNS if c not in df.columns]
+    if missing:
+        raise ConfigError(
+            path, FIELD, f"needs columns {', '.join(COLUMNS)}; missing {', '.join(missing)}"
+        )
+    if not 3 <= len(df) <= MAX_ROWS:
+        raise ConfigError(path, FIELD, f"has {len(df)} rows; allowed 3 to {MAX_ROWS}")
+    values = df[list(COLUMNS)].apply(pd.to_numeric, errors="coerce").to_numpy(float)
+    bad = np.argwhere(~np.isfinite(values))
+    if len(bad):
+        row, col = bad[0]
+        raw = df[COLUMNS[col]].iloc[row]
+        raise ConfigError(path, FIELD, f"row {row + 1}, {COLUMNS[col]}: {raw!r} is not finite")
+    return values[:, 0], values[:, 1:]
+
+
+def _check_time(path: str, t: np.ndarray) -> None:
+    steps = np.diff(t)
+    if (steps <= 0).any():
+        row = int(np.flatnonzero(steps <= 0)[0]) + 2
+        raise ConfigError(
+            path,
+            FIELD,
+            f"row {row}, t: {t[row - 1]:g} s is not after {t[row - 2]:g} s "
+            "(times must increase strictly)",
+        )
+    if t[-1] - t[0] > MAX_DURATION_S:
+        raise ConfigError(
+            path,
+            FIELD,
+            f"row {len(t)}, t: the motion lasts {t[-1] - t[0]:.6g} s; at most {MAX_DURATION_S:g} s",
+        )
+
+
+def _first_violation(values: np.ndarray, lo, hi) -> tuple[int, int] | None:
+    """(point, joint) of the first value outside [lo, hi], or ``None``."""
+    out = (values < lo) | (values > hi)
+    if not out.any():
+        return None
+    point, joint = np.argwhere(out)[0]
+    return int(point), int(joint)
+
+
+def check_master_csv(
+    path: str,
+    q_start: np.ndarray,
+    q_lower: np.ndarray,
+    q_upper: np.ndarray,
+    max_velocity_rad_s: float,
+    max_acceleration_rad_s2: float,
+    start_tolerance_rad: float,
+    time_scale: float = 1.0,
+    allow_limit_violations: bool = False,
+) -> MasterSamples:
+    """Reads and checks a master trajectory CSV (see the module docstring).
+
+    Args:
+        path: The CSV file (``t`` [s], ``q1`` … ``q7`` [rad]).
+        q_start: The configured start joints [rad] (7,).
+        q_lower, q_upper: The model's joint ranges [rad] (7,).
+        max_velocity_rad_s, max_acceleration_rad_s2: Limits of eq (8), every joint.
+        start_tolerance_rad: Largest allowed |q(t0) − q_start| [rad].
+        time_scale: Every time × this (``motion.time_scale``) before checking.
+        allow_limit_violations: Range, velocity and acceleration violations become warnings.
+
+    Raises:
+        ConfigError: One line naming the file, the row, the joint and the value.
+    """
+    t, q = _table(path)
+    _check_time(path, t)
+    t = (t - t[0]) * time_scale
+    gap = np.abs(q[0] - np.asarray(q_start, float))
+    if (gap > start_tolerance_rad).any():
+        j = int(gap.argmax())
+        raise ConfigError(
+            path,
+            FIELD,
+            f"row 1, q{j + 1}: {q[0, j]:.6g} rad differs from robot.q_left_start_rad "
+            f"= {q_start[j]:.6g} rad by more than motion.start_tolerance_rad = "
+            f"{start_tolerance_rad:g} rad",
+        )
+    spline = clamped_quintic(t, q)
+    problems: list[str] = []
+    peaks = [0.0, 0.0]
+    u = np.arange(CHECK_POINTS_PER_INTERVAL + 1) / (CHECK_POINTS_PER_INTERVAL + 1)
+    for start in range(0, len(t) - 1, 4096):  # in blocks: bounded memory for long files
+        stop = min(start + 4096, len(t) - 1)
+        rows = np.repeat(np.arange(start, stop), len(u))
+        times = np.append(t[rows] + np.tile(u, stop - start) * (t[rows + 1] - t[rows]), t[stop])
+        rows = np.append(rows, stop)
+        checks = (
+            ("position", spline(times), q_lower, q_upper, "rad", "the model's joint range"),
+            (
+                "velocity",
+                spline(times, 1),
+                -max_velocity_rad_s,
+                max_velocity_rad_s,
+                "rad/s",
+                "trajectory.max_velocity_rad_s",
+            ),
+            (
+                "acceleration",
+                spline(times, 2),
+                -max_acceleration_rad_s2,
+                max_acceleration_rad_s2,
+                "rad/s²",
+                "trajectory.max_acceleration_rad_s2",
+            ),
+        )
+        for i, (what, values, lo, hi, unit, limit) in enumerate(checks):
+            if i:
+                peaks[i - 1] = max(peaks[i - 1], float(np.abs(values).max()))
+            hit = _first_violation(values, lo, hi)
+            if hit is None or any(p.startswith(what) for p in problems):
+                continue
+            k, j = hit
+            problems.append(
+                f"{what} row {rows[k] + 1}, q{j + 1}: {values[k, j]:.6g} {unit} at t = "
+                f"{times[k]:.6g} s is outside {limit} [{np.broadcast_to(lo, NQ)[j]:.4g}, "
+                f"{np.broadcast_to(hi, NQ)[j]:.4g}]"
+            )
+    if problems and not allow_limit_violations:
+        hint = " (motion.allow_limit_violations: true runs it anyway)"
+        raise ConfigError(path, FIELD, problems[0] + hint)
+    warnings = tuple(f"{path}: {p}" for p in problems)
+    return MasterSamples(t, q, peaks[0], peaks[1], warnings)
