@@ -200,6 +200,9 @@ def compute_control(
     """
     controllers.resolve_controllers(cfg.runs)  # a bad plug-in fails before any work
     setup = prepare(cfg)
+    for run in cfg.runs:  # plug-ins are probed (torque shape) before any simulation
+        if not run.is_builtin:
+            build_controller(setup, run)
     advance = progress or (lambda: None)
     nominal = {}
     for run in cfg.runs:

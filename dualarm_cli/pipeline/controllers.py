@@ -23,7 +23,7 @@ from dualarm_cli.control.base import JointController
 from dualarm_cli.control.pd import PDGains, tune_pd
 from dualarm_cli.control.plugin import ControllerContext
 from dualarm_cli.control.reference import ErrorBounds, JointReference
-from dualarm_cli.errors import PluginError
+from dualarm_cli.errors import DualarmError, PluginError
 from dualarm_cli.robot.model import Arm
 from dualarm_cli.robot.payload import StackedArms, arm_with_payload, box_share
 from dualarm_cli.sim.dual_scene import SIDES
@@ -125,9 +125,17 @@ def make_context(
 
 def build_controller(run: BaseRunConfig, context: ControllerContext) -> JointController:
     """The run's controller from its factory; a plug-in's is probed before it is used."""
-    ctrl = registry.get_controller(run.controller)(context, dict(run.settings))
-    if not registry.is_builtin("controller", run.controller):
-        probe(run.controller, ctrl, context)
+    factory = registry.get_controller(run.controller)
+    if registry.is_builtin("controller", run.controller):
+        return factory(context, dict(run.settings))
+    try:
+        ctrl = factory(context, dict(run.settings))
+    except DualarmError:
+        raise
+    except Exception as exc:  # the plug-in's own failure, reported as one line
+        what = f"{type(exc).__name__}: {exc}"
+        raise PluginError(run.controller, f"the factory raised {what}") from None
+    probe(run.controller, ctrl, context)
     return ctrl
 
 

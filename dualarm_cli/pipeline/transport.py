@@ -29,7 +29,7 @@ from dualarm_cli.io import open_run
 from dualarm_cli.pipeline import controllers
 from dualarm_cli.pipeline import transport_tables as tables
 from dualarm_cli.pipeline.master_csv import check_master_csv
-from dualarm_cli.pipeline.transport_run import run_transport, scene_for
+from dualarm_cli.pipeline.transport_run import build_tasks, run_transport, scene_for
 from dualarm_cli.pipeline.transport_types import MasterTiming, TransportResult, TransportSetup
 from dualarm_cli.planning.timeline import dual_reference
 from dualarm_cli.report.progress import progress_bar
@@ -187,6 +187,11 @@ def compute_transport(cfg: TransportStageConfig, progress=None) -> TransportResu
     advance = progress or (lambda: None)
     controllers.resolve_controllers(cfg.runs)  # a bad plug-in fails before the reference
     setup = prepare(cfg)
+    plugins = [run for run in cfg.runs if not run.is_builtin]
+    if plugins:  # probed (torque shape) on the run's own scene before any simulation
+        scene = scene_for(cfg, setup.joint_ref["left"].q[0], setup.joint_ref["right"].q[0])
+        for run in plugins:
+            build_tasks(setup, run, scene)
     advance()
     outcomes = {}
     for run in cfg.runs:

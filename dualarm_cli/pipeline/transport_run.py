@@ -32,7 +32,14 @@ from dualarm_cli.sim.transport_scene import (
     build_transport_scene,
 )
 
-__all__ = ["ArmLog", "RunOutcome", "build_controller", "run_transport", "scene_for"]
+__all__ = [
+    "ArmLog",
+    "RunOutcome",
+    "build_controller",
+    "build_tasks",
+    "run_transport",
+    "scene_for",
+]
 
 log = logging.getLogger(__name__)
 
@@ -101,7 +108,8 @@ def _stack_bounds(bounds: list[ErrorBounds]) -> ErrorBounds:
     return ErrorBounds(*(np.hstack([getattr(b, f) for b in bounds]) for f in ErrorBounds._fields))
 
 
-def _tasks(setup: TransportSetup, run: TransportRunConfig, scene: TransportScene):
+def build_tasks(setup: TransportSetup, run: TransportRunConfig, scene: TransportScene):
+    """The runner's tasks of one run (one 14-joint slot or one per arm) and PD's gains."""
     models = _models(setup, scene, run.box_model)
     if setup.cfg.simulation.stacked_arms:
         ref = _stack([setup.joint_ref[s] for s in SIDES])
@@ -159,7 +167,7 @@ def run_transport(setup: TransportSetup, run: TransportRunConfig) -> RunOutcome:
     """Simulates one run of the lift; a blow-up is returned as a failed outcome."""
     cfg = setup.cfg
     scene = scene_for(cfg, setup.joint_ref["left"].q[0], setup.joint_ref["right"].q[0])
-    tasks, gains = _tasks(setup, run, scene)
+    tasks, gains = build_tasks(setup, run, scene)
     recorder = StateRecorder(scene.model, setup.settings.n_steps, cfg.simulation.record_every)
     recorder.record(scene.data)
     failure, kind, t_fail = "", "", float("nan")
