@@ -57,8 +57,9 @@ class LoadRamp:
             raise ModelError("the models with and without the load must have the same joints")
         self.inner, self.with_load, self.without_load = inner, with_load, without_load
         self.start_s, self.duration_s = float(start_s), float(duration_s)
-        self.name = inner.name
-        self.uses_barrier = inner.uses_barrier
+        # optional on a plug-in controller (dualarm_cli.control.plugin)
+        self.name = getattr(inner, "name", "")
+        self.uses_barrier = getattr(inner, "uses_barrier", False)
 
     def start(self, reference: JointReference, bounds: ErrorBounds | None, dt: float) -> None:
         self.inner.start(reference, bounds, dt)

@@ -80,7 +80,7 @@ def _table(path: str) -> tuple[np.ndarray, np.ndarray]:
     if len(bad):
         row, col = bad[0]
         raw = df[COLUMNS[col]].iloc[row]
-        raise ConfigError(path, FIELD, f"row {row + 1}, {COLUMNS[col]}: {raw!r} is not finite")
+        raise ConfigError(path, FIELD, f"row {row + 1}, {COLUMNS[col]}: {raw!s} is not finite")
     return values[:, 0], values[:, 1:]
 
 
@@ -151,6 +151,7 @@ def check_master_csv(
         )
     spline = clamped_quintic(t, q)
     problems: list[str] = []
+    found: set[str] = set()
     peaks = [0.0, 0.0]
     u = np.arange(CHECK_POINTS_PER_INTERVAL + 1) / (CHECK_POINTS_PER_INTERVAL + 1)
     for start in range(0, len(t) - 1, 4096):  # in blocks: bounded memory for long files
@@ -181,11 +182,12 @@ def check_master_csv(
             if i:
                 peaks[i - 1] = max(peaks[i - 1], float(np.abs(values).max()))
             hit = _first_violation(values, lo, hi)
-            if hit is None or any(p.startswith(what) for p in problems):
+            if hit is None or what in found:
                 continue
+            found.add(what)
             k, j = hit
             problems.append(
-                f"{what} row {rows[k] + 1}, q{j + 1}: {values[k, j]:.6g} {unit} at t = "
+                f"row {rows[k] + 1}, q{j + 1}: {what} {values[k, j]:.6g} {unit} at t = "
                 f"{times[k]:.6g} s is outside {limit} [{np.broadcast_to(lo, NQ)[j]:.4g}, "
                 f"{np.broadcast_to(hi, NQ)[j]:.4g}]"
             )
