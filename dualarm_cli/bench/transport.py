@@ -18,6 +18,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from dualarm_cli import paper
 from dualarm_cli.bench import COLUMNS
 from dualarm_cli.config.base import load_config
 from dualarm_cli.config.transport import TransportStageConfig
@@ -61,6 +62,7 @@ def run(repeats: int) -> pd.DataFrame:
     runs = {r.name: r for r in cfg.runs}
     duration, n = float(setup.reference.t[-1]), setup.settings.n_steps
     base = float(np.median([_zero_torque_rtf(setup) for _ in range(repeats)]))
+    gazebo = "-".join(f"{x:g}" for x in paper.GAZEBO_REAL_TIME_FACTOR) + "x"
     rows = []
     for label, s, name in (
         ("blf", setup, cfg.proposed_run),
@@ -81,7 +83,7 @@ def run(repeats: int) -> pd.DataFrame:
                 "ratio": rtf / base,
                 "note": f"target >= {TARGET:g}x ({'met' if rtf >= TARGET else 'NOT met'}); "
                 f"{n} control steps at {cfg.simulation.control_rate_hz:g} Hz, both arms, "
-                "1 core, rendering excluded; paper (Gazebo) 0.92-0.97x",
+                f"1 core, rendering excluded; paper (Gazebo) {gazebo}",
             }
         )
     rows.append(

@@ -26,8 +26,9 @@ PAPER_CLAIMS = {
     "max_abs_e2_rad_s": (paper.TRANSPORT.max_velocity_error_rad_s, "<="),
     "mean_abs_e2_rad_s": (paper.TRANSPORT.mean_velocity_error_rad_s, "<"),
 }
-#: The issue's targets for the box: 0.300 ± 0.005 m lift, tilt under 1°.
-LIFT_TARGET_M, LIFT_TOLERANCE_M, TILT_LIMIT_DEG = 0.300, 0.005, 1.0
+#: The issue's targets for the box: the paper's 0.3 m lift (§5.1) ± 0.005 m, tilt under 1°.
+LIFT_TARGET_M = paper.LIFT_DISPLACEMENT_M[2]
+LIFT_TOLERANCE_M, TILT_LIMIT_DEG = 0.005, 1.0
 
 
 class ArmErrors(NamedTuple):
