@@ -115,3 +115,17 @@ def test_a_good_plugin_runs_in_the_control_stage(tmp_path):
     assert res.exit_code == 0, res.output
     assert "\nhold," in (tmp_path / "control" / "tracking.csv").read_text()
     assert (tmp_path / "control" / "figure_errors_hold.png").is_file()
+
+
+def test_the_cache_key_of_a_plugin_run_follows_the_plugin_module(tmp_path, monkeypatch):
+    from dualarm_cli import cache
+    from dualarm_cli.pipeline.control import Case, run_key
+
+    (tmp_path / "keyed_plugin.py").write_text("from plugin_support import zero_torque as make\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    cfg = ControlStageConfig()
+    run = RunConfig(name="mine", controller="keyed_plugin:make")
+    before = run_key(cfg, run, Case("nominal"))
+    (tmp_path / "keyed_plugin.py").write_text("from plugin_support import zero_torque as make  #\n")
+    cache.source_fingerprint.cache_clear()
+    assert run_key(cfg, run, Case("nominal")) != before
