@@ -12,6 +12,7 @@ their torque probed before any simulation: a bad one is one :class:`PluginError`
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from importlib.metadata import entry_points
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -46,9 +47,17 @@ def controller_modules(runs: Iterable[BaseRunConfig]) -> tuple[str, ...]:
     """Modules outside the package whose code the runs' controllers run (cache keys)."""
     names = set()
     for run in runs:
-        module = getattr(registry.get_controller(run.controller), "__module__", None)
-        if module and not module.startswith("dualarm_cli"):
-            names.add(module)
+        spec = run.controller
+        # The module the string names and the one defining the factory (a re-export differs).
+        found = {getattr(registry.get_controller(spec), "__module__", None)}
+        if ":" in spec:
+            found.add(spec.partition(":")[0])
+        found.update(
+            ep.value.partition(":")[0]
+            for ep in entry_points(group=registry.CONTROLLER_GROUP)
+            if ep.name == spec
+        )
+        names.update(m for m in found if m and m.split(".")[0] != "dualarm_cli")
     return tuple(sorted(names))
 
 
