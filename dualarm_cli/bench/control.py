@@ -11,10 +11,10 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-import mujoco
 import numpy as np
 import pandas as pd
 
+from dualarm_cli._mujoco import mujoco
 from dualarm_cli.bench import COLUMNS
 from dualarm_cli.config.base import load_config
 from dualarm_cli.config.control import ControlStageConfig

@@ -60,7 +60,8 @@ def run(repeats: int) -> pd.DataFrame:
         ),
     ]
     df = pd.DataFrame(
-        rows, columns=["benchmark", "median", "unit", "baseline", "baseline_median", "ratio", "note"]
+        rows,
+        columns=["benchmark", "median", "unit", "baseline", "baseline_median", "ratio", "note"],
     )
     df.insert(0, "section", "startup")
     return df
