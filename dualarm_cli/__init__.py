@@ -75,6 +75,8 @@ _EXPORTS: dict[str, str] = {
     "make_feasible": "dualarm_cli.optimize.feasible:make_feasible",
     # controllers (§4) and simulation
     "JointController": "dualarm_cli.control.base:JointController",
+    "ControllerContext": "dualarm_cli.control.plugin:ControllerContext",
+    "check_master_csv": "dualarm_cli.pipeline.master_csv:check_master_csv",
     "JointReference": "dualarm_cli.control.reference:JointReference",
     "ErrorBounds": "dualarm_cli.control.reference:ErrorBounds",
     "AffineBounds": "dualarm_cli.control.reference:AffineBounds",

@@ -17,13 +17,12 @@ import sys
 import numpy as np
 import pandas as pd
 
-from dualarm_cli import paper
-
-Q_START = np.array(paper.Q_LEFT_START_RAD)
-Q_LIFTED = np.array([-1.768, -0.3635152, 0.0, 0.7592543, 0.0, -2.0192305, -1.768])
+import dualarm_cli as da
 
 
 def write_master_csv(path, duration_s=6.0, dt_s=0.1):
+    waypoints = da.compute_plan().waypoints.q_left  # IK of the paper's 0.3 m lift
+    Q_START, Q_LIFTED = waypoints[0], waypoints[-1]
     t = np.linspace(0.0, duration_s, round(duration_s / dt_s) + 1)
     s = t / duration_s
     blend = 10 * s**3 - 15 * s**4 + 6 * s**5  # minimum jerk: rest to rest
