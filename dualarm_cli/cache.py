@@ -13,26 +13,28 @@ trial, one closed-loop simulation) is keyed by the SHA-256 of the canonical JSON
   keeps them.
 
 What decides *where* or *how* the work runs (jobs, scheduler, output folder, labels)
-is not part of the key. Entries are pickles written through a temporary file and
-``os.replace`` (a reader sees the old entry, the new one, or none, never half of one)
-and hold their own key, checked on reading. An unreadable or mismatched entry is
-logged, deleted and recomputed.
+is not part of the key. Entries are data files (:mod:`dualarm_cli.datafile`: JSON
+structure and ``.npz`` arrays, read with ``allow_pickle=False``), so an entry placed in
+the folder by someone else can at worst be wrong data, never run code. They are written
+through a temporary file and ``os.replace`` (a reader sees the old entry, the new one, or
+none, never half of one) and hold their own key, checked on reading. An unreadable,
+corrupt or mismatched entry is one warning and is recomputed (and deleted when it can be).
 
 The folder is ``$DUALARM_CACHE`` when set, else ``results/.cache`` under the working
-folder; ``DUALARM_CACHE=off`` (or ``--no-cache``) disables it. The cache holds pickles
-written by this tool: point it only at folders you own.
+folder; ``DUALARM_CACHE=off`` (or ``--no-cache``) disables it. A cache path that is a
+file or cannot be written is one warning, and the run goes on without a cache.
 """
 
 from __future__ import annotations
 
 import ast
+import contextlib
 import dataclasses
 import hashlib
 import importlib.util
 import json
 import logging
 import os
-import pickle
 import threading
 from functools import lru_cache
 from pathlib import Path
@@ -41,6 +43,7 @@ from typing import Any, NamedTuple
 import numpy as np
 
 import dualarm_cli
+from dualarm_cli import datafile
 
 log = logging.getLogger(__name__)
 
@@ -48,6 +51,19 @@ CACHE_ENV = "DUALARM_CACHE"
 DEFAULT_DIR = Path("results/.cache")
 OFF_VALUES = frozenset({"off", "none", "no", "false", "0", "disable", "disabled"})
 PACKAGE = "dualarm_cli"
+SUFFIX = ".npz"
+
+
+def unusable(root: Path) -> str | None:
+    """Why ``root`` cannot hold the cache (a file, under a file, not writable), or None."""
+    probe = Path(root)
+    while not probe.exists() and probe.parent != probe:
+        probe = probe.parent
+    if not probe.is_dir():
+        return f"is not a folder ({probe} is a file)"
+    if not os.access(probe, os.W_OK | os.X_OK):
+        return f"is not writable ({probe})"
+    return None
 
 
 class CacheKey(NamedTuple):
@@ -210,17 +226,22 @@ class ResultCache:
         value = os.environ.get(CACHE_ENV, "").strip()
         if not enabled or value.lower() in OFF_VALUES:
             return cls(None)
-        return cls(Path(value) if value else DEFAULT_DIR)
+        root = Path(value) if value else DEFAULT_DIR
+        problem = unusable(root)
+        if problem:
+            log.warning("result cache %s %s; running without a cache", root, problem)
+            return cls(None)
+        return cls(root)
 
     @property
     def enabled(self) -> bool:
         return self.root is not None
 
     def path(self, key: CacheKey) -> Path:
-        """File of an entry: ``<root>/<stage>/<digest>.pkl``."""
+        """File of an entry: ``<root>/<stage>/<digest>.npz``."""
         if self.root is None:
             raise ValueError("a disabled cache has no paths")
-        return self.root / key.stage / f"{key.digest}.pkl"
+        return self.root / key.stage / f"{key.digest}{SUFFIX}"
 
     def load(self, key: CacheKey, kind: type | tuple[type, ...] = object) -> Any | None:
         """The stored value, or ``None`` on a miss (absent, unreadable, wrong key or type)."""
@@ -237,14 +258,15 @@ class ResultCache:
             self._count(miss=True)
             return None
         try:
-            entry = pickle.loads(blob)
+            entry = datafile.loads(blob)
             ok = isinstance(entry, dict) and entry.get("key") == key.digest
             value = entry["value"] if ok else None
-        except Exception:  # any corruption of the pickle stream is a miss
+        except datafile.DataFileError:
             ok, value = False, None
         if not ok or not isinstance(value, kind):
             log.warning("ignoring corrupt cache entry %s; recomputing", path)
-            path.unlink(missing_ok=True)
+            with contextlib.suppress(OSError):  # a read-only cache keeps it: recomputed each time
+                path.unlink(missing_ok=True)
             self._count(miss=True)
             return None
         self._count(hit=True)
@@ -261,15 +283,21 @@ class ResultCache:
         path = self.path(key)
         tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}-{threading.get_ident()}")
         try:
+            blob = datafile.dumps({"key": key.digest, "value": value})
+        except TypeError as exc:
+            log.warning("cannot cache a %s (%s)", type(value).__name__, exc)
+            return
+        try:
             path.parent.mkdir(parents=True, exist_ok=True)
             with open(tmp, "wb") as fh:
-                pickle.dump({"key": key.digest, "value": value}, fh, protocol=5)
+                fh.write(blob)
                 fh.flush()
                 os.fsync(fh.fileno())
             os.replace(tmp, path)
         except OSError as exc:
             log.warning("cannot write cache entry %s (%s)", path, exc)
-            tmp.unlink(missing_ok=True)
+            with contextlib.suppress(OSError):
+                tmp.unlink(missing_ok=True)
             return
         with self._lock:
             self.stores += 1
@@ -278,7 +306,7 @@ class ResultCache:
         """Finished entries of one stage (temporary files excluded), sorted."""
         if self.root is None or not (self.root / stage).is_dir():
             return []
-        return sorted((self.root / stage).glob("[!.]*.pkl"))
+        return sorted((self.root / stage).glob(f"[!.]*{SUFFIX}"))
 
     def _count(self, hit: bool = False, miss: bool = False) -> None:
         with self._lock:

@@ -70,15 +70,38 @@ def run_guarded(fn: Callable[[], dict | None], quiet: bool) -> None:
     try:
         summary = fn()
     except DualarmError as exc:
-        err_console.print(f"error: {exc}", markup=False, highlight=False, soft_wrap=True)
         log_path = getattr(exc, "log_path", None)
-        if log_path:
-            err_console.print(f"log kept in {log_path}", markup=False, highlight=False)
+        kept = f"; log kept in {log_path}, the previous results untouched" if log_path else ""
+        err_console.print(f"error: {exc}{kept}", markup=False, highlight=False, soft_wrap=True)
         raise typer.Exit(code=2) from None
+    except KeyboardInterrupt:
+        err_console.print(_interrupted_line(), markup=False, highlight=False, soft_wrap=True)
+        raise typer.Exit(code=130) from None
     if summary and not quiet:
         from dualarm_cli.report.console import print_summary
 
         print_summary(out_console, summary)
+
+
+def _interrupted_line() -> str:
+    """What an interrupted run kept and how to resume it (one line)."""
+    from dualarm_cli.cache import ResultCache
+
+    cache = ResultCache.from_env()
+    kept = (
+        f"finished trials and simulations are kept in the result cache {cache.root}; run the "
+        "same command again to resume"
+        if cache.enabled
+        else "the result cache is off, so a re-run starts over"
+    )
+    return f"interrupted: nothing was published and earlier results are untouched; {kept}"
+
+
+def _out(out: Path | None, default: str) -> Path:
+    """The output folder (``--out`` or the stage's default), refused at once if unusable."""
+    from dualarm_cli.io import check_output_dir
+
+    return check_output_dir(out if out is not None else Path(default))
 
 
 def _config_path(config: Path | None, stage: str) -> Path:
@@ -98,7 +121,7 @@ def plan(
 
     run_guarded(
         lambda: stage.run_from_cli(
-            _config_path(config, "plan"), set_ or [], out or Path("results/plan"), quiet
+            _config_path(config, "plan"), set_ or [], _out(out, "results/plan"), quiet
         ),
         quiet,
     )
@@ -133,7 +156,7 @@ def optimize(
         lambda: stage.run_from_cli(
             _config_path(config, "optimize"),
             set_ or [],
-            out or Path("results/optimize"),
+            _out(out, "results/optimize"),
             quiet,
             algorithm=algorithm,
             scheme=scheme,
@@ -164,7 +187,7 @@ def sweep(
         lambda: stage.run_from_cli(
             _config_path(config, "sweep"),
             set_ or [],
-            out or Path("results/sweep"),
+            _out(out, "results/sweep"),
             quiet,
             jobs=jobs,
             scheduler=scheduler,
@@ -189,7 +212,7 @@ def control(
         lambda: stage.run_from_cli(
             _config_path(config, "control"),
             set_ or [],
-            out or Path("results/control"),
+            _out(out, "results/control"),
             quiet,
             cache=not no_cache,
         ),
@@ -206,7 +229,7 @@ def transport(
 
     run_guarded(
         lambda: stage.run_from_cli(
-            _config_path(config, "transport"), set_ or [], out or Path("results/transport"), quiet
+            _config_path(config, "transport"), set_ or [], _out(out, "results/transport"), quiet
         ),
         quiet,
     )

@@ -221,9 +221,13 @@ def compare_dirs(
         ConfigError: The tolerance file is unreadable or has an unknown key.
     """
     run_dir, reference_dir = Path(run_dir), Path(reference_dir)
-    for d, what in ((run_dir, "run"), (reference_dir, "reference")):
-        if not d.is_dir():
-            raise DualarmError(f"{what} folder not found: {d}")
+    if not run_dir.is_dir():
+        raise DualarmError(
+            f"run folder not found: {run_dir} (make it with `make reproduce PROFILE=ci` or "
+            f"`dualarm reproduce --profile ci --results {run_dir}`)"
+        )
+    if not reference_dir.is_dir():
+        raise DualarmError(f"reference folder not found: {reference_dir}")
     tol = load_tolerances(reference_dir, tolerance_file)
     ref_tables, our_tables = _tables(reference_dir), _tables(run_dir)
     if not ref_tables:

@@ -3,8 +3,14 @@
 A run writes into a hidden temporary folder beside its destination and renames it into
 place only when it finishes, so a destination is either the previous complete run or the
 new complete run, never a mixture. A run that fails with a
-:class:`~dualarm_cli.errors.SimulationError` is still moved into place, marked
-``"status": "failed"`` in its manifest, so the log recorded up to the failure survives.
+:class:`~dualarm_cli.errors.SimulationError` is published beside it, as ``<out>.failed``
+(replacing an older failed run), marked ``"status": "failed"`` in its manifest: the log
+recorded up to the failure survives and the previous good results stay untouched.
+
+The output folder is checked before any work (:func:`check_output_dir`): a path that is
+a file, lies under a file, or cannot be written is refused at once, and a user's file is
+never renamed or moved. Hidden publishing folders left by runs that were killed (their
+process no longer exists) are removed by the next run into the same folder.
 """
 
 from __future__ import annotations
@@ -27,11 +33,73 @@ import pandas as pd
 from pydantic import BaseModel
 
 from dualarm_cli.config.base import dump_resolved
-from dualarm_cli.errors import SimulationError
+from dualarm_cli.errors import DualarmError, SimulationError
 
 log = logging.getLogger(__name__)
 
 PACKAGES = ("numpy", "scipy", "pin", "mujoco", "pydantic", "pandas", "matplotlib", "typer")
+
+
+FAILED_SUFFIX = ".failed"
+
+
+class OutputError(DualarmError):
+    """The output folder cannot be used (a file, under a file, or not writable)."""
+
+
+def check_output_dir(out_dir: Path, option: str = "--out") -> Path:
+    """Refuses an output folder that cannot receive a run, before any work is done.
+
+    Args:
+        out_dir: The folder a run will publish into (it may not exist yet).
+        option: How the user named it, for the message.
+
+    Raises:
+        OutputError: ``out_dir`` is an existing file, has a file among its ancestors, or
+            its nearest existing ancestor is not a writable folder.
+    """
+    out_dir = Path(out_dir)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise OutputError(f"{option} {out_dir}: is a file, not a folder; choose a folder")
+    probe = out_dir
+    while not probe.exists():
+        if probe.parent == probe:
+            break
+        probe = probe.parent
+    if probe.exists() and not probe.is_dir():
+        raise OutputError(f"{option} {out_dir}: {probe} is a file, so no folder can be made")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise OutputError(f"{option} {out_dir}: {probe} is not writable")
+    return out_dir
+
+
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        return True  # it exists, under another user
+    return True
+
+
+def remove_stale(out_dir: Path) -> list[Path]:
+    """Removes hidden ``.NAME.tmp-PID``/``.NAME.old-PID`` folders of dead processes."""
+    removed = []
+    parent = out_dir.parent
+    if not parent.is_dir():
+        return removed
+    for kind in ("tmp", "old"):
+        for path in parent.glob(f".{out_dir.name}.{kind}-*"):
+            pid = path.name.rpartition("-")[2]
+            if pid.isdigit() and int(pid) != os.getpid() and not _pid_alive(int(pid)):
+                shutil.rmtree(path, ignore_errors=True) if path.is_dir() else path.unlink(
+                    missing_ok=True
+                )
+                removed.append(path)
+    if removed:
+        log.info("removed %d publishing folder(s) of killed runs beside %s", len(removed), out_dir)
+    return removed
 
 
 def atomic_write_text(path: Path, text: str) -> None:
@@ -91,8 +159,9 @@ class RunWriter:
     """
 
     def __init__(self, out_dir: Path, stage: str, config: BaseModel, seed: int | None) -> None:
-        self.out_dir = Path(out_dir)
+        self.out_dir = check_output_dir(Path(out_dir))
         self.stage, self.config, self.seed = stage, config, seed
+        remove_stale(self.out_dir)
         self.tmp_dir = self.out_dir.parent / f".{self.out_dir.name}.tmp-{os.getpid()}"
         if self.tmp_dir.exists():
             shutil.rmtree(self.tmp_dir)
@@ -149,21 +218,32 @@ class RunWriter:
             "files": sorted(self.files),
         }
 
+    @property
+    def failed_dir(self) -> Path:
+        """Where a failed run is published: ``<out>.failed`` beside the good results."""
+        return self.out_dir.with_name(self.out_dir.name + FAILED_SUFFIX)
+
     def publish(self, status: str = "ok", error: str | None = None) -> Path:
-        """Writes config and manifest, then swaps the temporary folder into place."""
+        """Writes config and manifest, then swaps the temporary folder into place.
+
+        A failed run goes to :attr:`failed_dir` instead, leaving the destination as it was.
+        """
         self.write_text("config.yaml", dump_resolved(self.config))
         self.path("manifest.json")
         (self.tmp_dir / "manifest.json").write_text(
             json.dumps(self.manifest(status, error), indent=2, default=_json_default) + "\n"
         )
-        old = self.out_dir.parent / f".{self.out_dir.name}.old-{os.getpid()}"
-        if self.out_dir.exists():
-            os.replace(self.out_dir, old)
-        os.replace(self.tmp_dir, self.out_dir)
+        dest = self.out_dir if status == "ok" else self.failed_dir
+        if dest.exists() and not dest.is_dir():
+            raise OutputError(f"{dest}: is a file, not a folder; the run is kept in {self.tmp_dir}")
+        old = dest.parent / f".{dest.name}.old-{os.getpid()}"
+        if dest.exists():
+            os.replace(dest, old)
+        os.replace(self.tmp_dir, dest)
         if old.exists():
             shutil.rmtree(old)
-        log.info("wrote %s", self.out_dir)
-        return self.out_dir
+        log.info("wrote %s", dest)
+        return dest
 
     def discard(self) -> None:
         shutil.rmtree(self.tmp_dir, ignore_errors=True)
@@ -174,8 +254,8 @@ def open_run(out_dir: Path, stage: str, config: BaseModel, seed: int | None) -> 
     """Context for one run: publish on success, keep a failed simulation's log, else discard.
 
     A :class:`SimulationError` raised inside publishes what was written so far (status
-    ``failed``) and re-raises with ``log_path`` set; any other exception leaves the
-    destination untouched.
+    ``failed``) into ``<out>.failed`` and re-raises with ``log_path`` set; the destination
+    keeps its previous results; any other exception leaves nothing behind.
     """
     run = RunWriter(out_dir, stage, config, seed)
     try:

@@ -232,7 +232,7 @@ def test_corrupt_entries_are_ignored_and_recomputed(tmp_path, monkeypatch, count
     args = [*OPTIMIZE, "--jobs", "1", "--out"]
     assert runner.invoke(app, [*args, str(tmp_path / "a")]).exit_code == 0
     entries = ResultCache(cache_dir).entries("optimize.trial")
-    entries[0].write_bytes(b"not a pickle")
+    entries[0].write_bytes(b"not a data file")
     entries[1].write_bytes(entries[1].read_bytes()[:100])  # truncated
     entries[2].write_bytes(entries[3].read_bytes())  # a valid entry under the wrong key
     counted["calls"] = 0
@@ -248,14 +248,105 @@ def test_a_failed_write_leaves_no_entry(tmp_path, monkeypatch):
     cache = ResultCache(tmp_path)
     key = make_key("unit", {"a": 1}, 0)
 
-    def broken_dump(obj, fh, protocol):
-        fh.write(b"partial")
-        raise OSError(28, "No space left on device")
+    real_open = open
 
-    monkeypatch.setattr("dualarm_cli.cache.pickle.dump", broken_dump)
+    class Broken:
+        def __init__(self, fh):
+            self.fh = fh
+
+        def __enter__(self):
+            return self
+
+        def __exit__(self, *exc):
+            self.fh.close()
+
+        def write(self, data):
+            self.fh.write(b"partial")
+            raise OSError(28, "No space left on device")
+
+    def broken_open(path, mode="r", *args, **kwargs):
+        fh = real_open(path, mode, *args, **kwargs)
+        return Broken(fh) if "w" in mode and ".tmp-" in str(path) else fh
+
+    monkeypatch.setattr("builtins.open", broken_open)
     cache.store(key, {"x": 1})
+    monkeypatch.undo()
     assert list(tmp_path.rglob("*")) == [tmp_path / "unit"]
     assert cache.load(key) is None
+
+
+def test_a_crafted_entry_cannot_run_code(tmp_path):
+    """The old format was a pickle: a file placed in the cache ran its code when loaded."""
+    import pickle
+
+    marker = tmp_path / "ran"
+    cache = ResultCache(tmp_path / "cache")
+    key = make_key("unit", {"a": 1}, 0)
+    path = cache.path(key)
+    path.parent.mkdir(parents=True)
+
+    class Exploit:
+        def __reduce__(self):
+            return (os.system, (f"touch {marker}",))
+
+    path.write_bytes(pickle.dumps({"key": key.digest, "value": Exploit()}))
+    assert cache.load(key) is None and not marker.exists()
+    # a data file naming a type outside the package (or a function) is refused too
+    from dualarm_cli import datafile
+
+    blob = datafile.dumps({"key": key.digest, "value": 1})
+    for name in ("os:system", "subprocess:Popen", "dualarm_cli.cli:app"):
+        crafted = blob.replace(
+            b'"value": 1', ('"value": {"__type__": "%s", "fields": {}}' % name).encode()
+        )
+        path.write_bytes(crafted)
+        assert cache.load(key) is None
+    assert not marker.exists()
+
+
+def test_entries_round_trip_the_result_types(waypoints):
+    from dualarm_cli import datafile
+    from dualarm_cli.pipeline.trials import run_trial
+
+    outcome = run_trial(make_task(waypoints, "esga", generations=2))
+    back = datafile.loads(datafile.dumps(outcome))
+    assert type(back) is type(outcome) and back.label == outcome.label
+    assert np.array_equal(back.result.history_best, outcome.result.history_best)
+    assert back.parts == outcome.parts and back.feasible.scale == outcome.feasible.scale
+
+
+def test_an_undeletable_corrupt_entry_is_one_warning_and_a_miss(tmp_path, monkeypatch, caplog):
+    cache = ResultCache(tmp_path)
+    key = make_key("unit", {"a": 1}, 0)
+    cache.store(key, {"x": 1})
+    cache.path(key).write_bytes(b"garbage")
+
+    def refuse(self, missing_ok=False):
+        raise PermissionError(13, "Read-only file system")
+
+    monkeypatch.setattr(Path, "unlink", refuse)
+    with caplog.at_level("WARNING"):
+        assert cache.load(key) is None
+        assert cache.load(key) is None  # still there, still a miss, still no traceback
+    assert sum("corrupt cache entry" in r.message for r in caplog.records) == 2
+
+
+@pytest.mark.parametrize("kind", ["file", "under_file", "read_only"])
+def test_an_unusable_cache_path_is_one_warning_and_no_cache(tmp_path, monkeypatch, caplog, kind):
+    target = tmp_path / "c"
+    if kind == "file":
+        target.write_text("x")
+    elif kind == "under_file":
+        (tmp_path / "f").write_text("x")
+        target = tmp_path / "f" / "cache"
+    else:
+        target.mkdir()
+        monkeypatch.setattr(os, "access", lambda p, mode: False)
+    monkeypatch.setenv("DUALARM_CACHE", str(target))
+    with caplog.at_level("WARNING"):
+        cache = ResultCache.from_env()
+    assert not cache.enabled
+    assert any("running without a cache" in r.message for r in caplog.records)
 
 
 def test_control_simulations_come_from_the_cache_on_a_rerun(tmp_path, monkeypatch):

@@ -42,13 +42,13 @@ def test_resolved_config_round_trips(tmp_path):
 
 
 def test_missing_file(tmp_path):
-    with pytest.raises(ConfigError, match=r"nope\.yaml: file not found"):
+    with pytest.raises(ConfigError, match=r"nope\.yaml: config file not found"):
         load_config(PlanStageConfig, tmp_path / "nope.yaml")
 
 
 def test_missing_section_file(tmp_path):
     p = write(tmp_path, "e.yaml", {"robot": "robot_missing.yaml"})
-    with pytest.raises(ConfigError, match=r"robot_missing\.yaml: file not found"):
+    with pytest.raises(ConfigError, match=r"robot: section file .robot_missing\.yaml. not found"):
         load_config(PlanStageConfig, p)
 
 
@@ -95,7 +95,7 @@ def test_wrong_type(tmp_path):
 
 def test_override_error_is_attributed_to_set(tmp_path):
     p = write(tmp_path, "e.yaml", {})
-    with pytest.raises(ConfigError, match=r"^--set: planner\.n_steps"):
+    with pytest.raises(ConfigError, match=r"^--set planner\.n_steps=3: planner\.n_steps"):
         load_config(PlanStageConfig, p, ["planner.n_steps=3"])
 
 

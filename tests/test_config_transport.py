@@ -151,7 +151,7 @@ def test_load_config_names_the_file_the_field_and_the_allowed_keys():
     assert "grasp.stiffness: unknown key; allowed keys are: anchor, weld_dampratio" in str(
         info.value
     )
-    with pytest.raises(ConfigError, match=r"--set: box.mass_kg: .*greater than 0"):
+    with pytest.raises(ConfigError, match=r"--set box.mass_kg=-2: box.mass_kg: .*greater than 0"):
         load_config(TransportStageConfig, EXPERIMENT, ["box.mass_kg=-2"])
 
 

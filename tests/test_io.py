@@ -39,18 +39,24 @@ def test_failed_run_leaves_previous_results_untouched(tmp_path):
     assert not list(tmp_path.glob(".*tmp*"))
 
 
-def test_simulation_failure_keeps_partial_log(tmp_path):
+def test_simulation_failure_keeps_partial_log_beside_the_good_results(tmp_path):
     out = tmp_path / "control"
-    with (
-        pytest.raises(SimulationError) as exc,
-        open_run(out, "control", PlanStageConfig(), 0) as run,
-    ):
-        run.write_table("timeseries", pd.DataFrame({"t": [0.0, 0.001]}), markdown=False)
-        raise SimulationError("NaN state at t = 0.002 s, joint 7", time_s=0.002)
-    assert exc.value.log_path == str(out)
-    manifest = json.loads((out / "manifest.json").read_text())
-    assert manifest["status"] == "failed" and "joint 7" in manifest["error"]
-    assert (out / "timeseries.csv").exists()
+    with open_run(out, "control", PlanStageConfig(), 0) as run:
+        run.write_json("summary.json", {"good": True})
+    for attempt in (1, 2):  # a second failure replaces the first failed folder
+        with (
+            pytest.raises(SimulationError) as exc,
+            open_run(out, "control", PlanStageConfig(), 0) as run,
+        ):
+            run.write_table("timeseries", pd.DataFrame({"t": [0.0, attempt]}), markdown=False)
+            raise SimulationError(f"NaN state at t = 0.002 s, joint 7 ({attempt})", time_s=0.002)
+    failed = tmp_path / "control.failed"
+    assert exc.value.log_path == str(failed)
+    manifest = json.loads((failed / "manifest.json").read_text())
+    assert manifest["status"] == "failed" and "joint 7 (2)" in manifest["error"]
+    assert pd.read_csv(failed / "timeseries.csv")["t"].tolist() == [0.0, 2.0]
+    assert json.loads((out / "summary.json").read_text()) == {"good": True}
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["control", "control.failed"]
 
 
 def test_atomic_write_text_replaces(tmp_path):

@@ -140,7 +140,10 @@ def test_a_required_run_that_blows_up_exits_2_and_keeps_its_log(tmp_path):
     text = res.output.replace("\n", "")
     assert "error: required run 'pd' blew up: pd: joint beyond its limit" in text
     assert " at t = 1.4" in text and "(joint 2)" in text
-    assert f"log kept in {out}" in text
+    failed = out.with_name("control.failed")
+    assert f"log kept in {failed}" in text
+    assert not out.exists()  # no earlier results here: nothing replaced them
+    out = failed
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["status"] == "failed" and "blew up" in manifest["error"]
     partial = pd.read_csv(out / "timeseries/nominal/blf.csv")

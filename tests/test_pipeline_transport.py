@@ -203,7 +203,9 @@ def test_a_required_run_that_blows_up_exits_2_and_keeps_its_log(tmp_path):
     assert res.exit_code == 2, res.output
     text = res.output.replace("\n", "")
     assert "error: required run 'blf' blew up: blf: position error left the barrier" in text
-    assert " arm joint " in text and f"log kept in {out}" in text
+    failed = out.with_name(out.name + ".failed")
+    assert " arm joint " in text and f"log kept in {failed}" in text
+    out = failed
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["status"] == "failed"
     table = pd.read_csv(out / "transport.csv")

@@ -14,7 +14,7 @@ from typing import Annotated, Any
 from pydantic import AfterValidator, Field, model_validator
 
 from dualarm_cli import registry
-from dualarm_cli.config.base import StrictModel
+from dualarm_cli.config.base import CrossFieldError, StrictModel
 from dualarm_cli.errors import PluginError
 
 RunName = Annotated[str, Field(pattern=r"^[a-z][a-z0-9_]*$", max_length=40)]
@@ -22,8 +22,10 @@ BUILTIN_CONTROLLERS = ("blf", "pd", "computed_torque")
 
 
 def _controller_spec(spec: str) -> str:
-    try:
-        return registry.check_spec("controller", spec)
+    try:  # resolved (imported, signature checked) here, so the error names the field
+        registry.check_spec("controller", spec)
+        registry.get_controller(spec)
+        return spec
     except PluginError as exc:  # pydantic reports it as this field's error
         raise ValueError(str(exc)) from None
 
@@ -54,11 +56,17 @@ class BaseRunConfig(StrictModel):
     @model_validator(mode="after")
     def _builtin_options(self) -> BaseRunConfig:
         if self.controller == "computed_torque" and not self.gravity_compensation:
-            raise ValueError("computed_torque always uses the full model, gravity included")
+            raise CrossFieldError(
+                "computed_torque always uses the full model, gravity included",
+                "controller",
+                "gravity_compensation",
+            )
         if self.is_builtin and self.settings:
-            raise ValueError(
+            raise CrossFieldError(
                 f"settings apply to plug-in controllers only; {self.controller!r} reads "
-                f"controllers.{self.controller}"
+                f"controllers.{self.controller}",
+                "settings",
+                "controller",
             )
         return self
 
@@ -86,15 +94,22 @@ def check_runs(runs: Iterable[BaseRunConfig], refs: dict[str, str | None]) -> di
     runs = list(runs)
     names = [r.name for r in runs]
     if len(set(names)) != len(names):
-        raise ValueError(f"run names must be unique, got {names}")
+        raise CrossFieldError(f"run names must be unique, got {names}", "runs")
     by_name = {r.name: r for r in runs}
     for field, value in refs.items():
         if value is not None and value not in by_name:
-            raise ValueError(f"{field} {value!r} is not a run; runs are: {', '.join(names)}")
+            raise CrossFieldError(
+                f"{field} {value!r} is not a run; runs are: {', '.join(names)}", field, "runs"
+            )
     return by_name
 
 
 def check_proposed(by_name: dict[str, BaseRunConfig], proposed_run: str) -> None:
     """The proposed run is the paper's law (Figure 8(c)–(d), Figure 10)."""
     if by_name[proposed_run].controller != "blf":
-        raise ValueError(f"proposed_run {proposed_run!r} must use controller 'blf'")
+        raise CrossFieldError(
+            f"proposed_run {proposed_run!r} must use controller 'blf', "
+            f"not {by_name[proposed_run].controller!r}",
+            "proposed_run",
+            "runs",
+        )

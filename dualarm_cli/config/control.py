@@ -14,7 +14,7 @@ import numpy as np
 from pydantic import AfterValidator, Field, model_validator
 
 from dualarm_cli import paper
-from dualarm_cli.config.base import PositiveVec7, StrictModel, Vec3, Vec7
+from dualarm_cli.config.base import CrossFieldError, PositiveVec7, StrictModel, Vec3, Vec7, within
 from dualarm_cli.config.common import (
     BaseRunConfig,
     RunName,
@@ -39,7 +39,8 @@ def _non_negative(v: tuple[float, ...]) -> tuple[float, ...]:
     return v
 
 
-NonNegVec7 = Annotated[Vec7, AfterValidator(_non_negative)]
+NonNegVec7 = Annotated[Vec7, AfterValidator(_non_negative), AfterValidator(within(1e4, ""))]
+Torque7 = Annotated[Vec7, AfterValidator(within(1e4, "N·m"))]
 
 
 class BLFConfig(StrictModel):
@@ -102,9 +103,13 @@ class PDConfig(StrictModel):
         explicit = self.kp_nm_rad is not None and self.kd_nms_rad is not None
         given = self.kp_nm_rad is not None or self.kd_nms_rad is not None
         if self.tuning == "explicit" and not explicit:
-            raise ValueError("tuning 'explicit' needs both kp_nm_rad and kd_nms_rad")
+            raise CrossFieldError(
+                "tuning 'explicit' needs both kp_nm_rad and kd_nms_rad", "tuning", "kp_nm_rad"
+            )
         if self.tuning == "pole_placement" and given:
-            raise ValueError("kp_nm_rad/kd_nms_rad are only used with tuning 'explicit'")
+            raise CrossFieldError(
+                "kp_nm_rad/kd_nms_rad are only used with tuning 'explicit'", "kp_nm_rad", "tuning"
+            )
         return self
 
     def explicit_gains(self) -> PDGains | None:
@@ -182,7 +187,9 @@ class SimulationConfig(StrictModel):
     def _rates_consistent(self) -> SimulationConfig:
         period = check_control_period(self.timestep_s, self.control_rate_hz)
         if period > self.duration_s:
-            raise ValueError("duration_s must be at least one control period")
+            raise CrossFieldError(
+                "duration_s must be at least one control period", "duration_s", "control_rate_hz"
+            )
         return self
 
     @property
@@ -200,7 +207,9 @@ class RunConfig(BaseRunConfig):
     @model_validator(mode="after")
     def _pd_only(self) -> RunConfig:
         if self.controller != "pd" and self.pd_gains != "tuned":
-            raise ValueError("pd_gains applies to controller 'pd' only")
+            raise CrossFieldError(
+                "pd_gains applies to controller 'pd' only", "pd_gains", "controller"
+            )
         return self
 
 
@@ -209,7 +218,7 @@ class DisturbanceConfig(StrictModel):
 
     sine_amplitude_nm: NonNegVec7 = (16.0, 16.0, 8.8, 8.8, 5.5, 2.0, 2.0)
     sine_frequency_rad_s: float = Field(2.0, gt=0, le=1000)
-    step_nm: Vec7 = (16.0, 16.0, 8.8, 8.8, 5.5, 2.0, 2.0)
+    step_nm: Torque7 = (16.0, 16.0, 8.8, 8.8, 5.5, 2.0, 2.0)
     step_time_s: float = Field(10.0, ge=0, le=3600)
 
     @model_validator(mode="after")
@@ -224,7 +233,9 @@ class PayloadConfig(StrictModel):
 
     masses_kg: list[Annotated[float, Field(ge=0, le=100)]] = Field([0.0, 5.0, 10.0], min_length=1)
     body: str = Field("link7", min_length=1, description="Body the payload is fixed to.")
-    com_in_body_m: Vec3 = Field((0.0, 0.0, 0.05), description="Centre in the body frame [m].")
+    com_in_body_m: Annotated[Vec3, AfterValidator(within(1.0, "m"))] = Field(
+        (0.0, 0.0, 0.05), description="Centre in the body frame [m]."
+    )
     radius_m: float = Field(0.05, gt=0, le=1)
 
     @model_validator(mode="after")
@@ -308,8 +319,10 @@ class ControlStageConfig(StrictModel):
         names = list(by_name)
         unknown = [r for r in self.robustness.runs if r not in by_name]
         if unknown:
-            raise ValueError(
-                f"robustness.runs {unknown} are not runs; runs are: {', '.join(names)}"
+            raise CrossFieldError(
+                f"robustness.runs {unknown} are not runs; runs are: {', '.join(names)}",
+                "robustness.runs",
+                "runs",
             )
         self._check_bounds_contain_reference()
         return self
@@ -320,7 +333,9 @@ class ControlStageConfig(StrictModel):
             ka = (1.0 - b.lower_gain) * q_d - b.lower_offset_rad
             kb = (b.upper_gain - 1.0) * q_d + b.upper_offset_rad
             if ka <= 0 or kb <= 0:
-                raise ValueError(
+                raise CrossFieldError(
                     f"bounds must contain the reference (lower < θd < upper): at "
-                    f"θd = {q_d:g} rad, k_a = {ka:.4g}, k_b = {kb:.4g} rad"
+                    f"θd = {q_d:g} rad, k_a = {ka:.4g}, k_b = {kb:.4g} rad",
+                    "bounds",
+                    "reference",
                 )

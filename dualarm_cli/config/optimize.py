@@ -13,7 +13,7 @@ from typing import Annotated, Any, Literal
 from pydantic import AfterValidator, Field, JsonValue, field_validator, model_validator
 
 from dualarm_cli import paper, registry
-from dualarm_cli.config.base import StrictModel
+from dualarm_cli.config.base import CrossFieldError, StrictModel
 from dualarm_cli.config.plan import PlannerConfig
 from dualarm_cli.config.robot import RobotConfig
 from dualarm_cli.errors import PluginError
@@ -21,12 +21,16 @@ from dualarm_cli.optimize.params import CMAParams, GAParams, GradientParams
 from dualarm_cli.trajectory.fitness import FitnessSettings
 
 GA_ALGORITHMS = ("sga", "esga", "improved")
+#: Largest time interval [s]: 50 of them stay within an hour of motion.
+MAX_INTERVAL_S = 60.0
 NewtonMode = Literal["printed", "minimize"]
 
 
 def _check_algorithm(value: str) -> str:
-    try:
-        return registry.check_spec("optimizer", value)
+    try:  # resolved (imported, signature checked) here, so the error names the field
+        registry.check_spec("optimizer", value)
+        registry.get_optimizer(value)
+        return value
     except PluginError as exc:
         raise ValueError(str(exc)) from None
 
@@ -85,7 +89,11 @@ class TrajectoryConfig(StrictModel):
     @model_validator(mode="after")
     def _check_denser(self) -> TrajectoryConfig:
         if self.check_samples_per_interval < self.samples_per_interval:
-            raise ValueError("check_samples_per_interval must be ≥ samples_per_interval")
+            raise CrossFieldError(
+                "check_samples_per_interval must be ≥ samples_per_interval",
+                "check_samples_per_interval",
+                "samples_per_interval",
+            )
         return self
 
     def to_settings(self) -> FitnessSettings:
@@ -199,6 +207,8 @@ class OptimizerConfig(StrictModel):
             raise ValueError("lower interval bound must be > 0 s")
         if v[0] >= v[1]:
             raise ValueError("lower interval bound must be < upper bound")
+        if v[1] > MAX_INTERVAL_S:
+            raise ValueError(f"upper interval bound must be ≤ {MAX_INTERVAL_S:g} s")
         return v
 
     @field_validator("feature_probabilities")
@@ -271,7 +281,7 @@ class ExperimentConfig(StrictModel):
     def _unique(self) -> ExperimentConfig:
         labels = [r.label for r in (*self.runs, *self.extra_runs)]
         if len(set(labels)) != len(labels):
-            raise ValueError(f"run labels must be unique, got {labels}")
+            raise CrossFieldError(f"run labels must be unique, got {labels}", "runs", "extra_runs")
         return self
 
 

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import Annotated, Literal
 
-from pydantic import Field, model_validator
+from pydantic import AfterValidator, Field, model_validator
 
 from dualarm_cli import paper
-from dualarm_cli.config.base import StrictModel, Vec3
+from dualarm_cli.config.base import CrossFieldError, StrictModel, Vec3, within
 from dualarm_cli.config.robot import IKConfig, RobotConfig
 
 
@@ -18,7 +18,7 @@ class PlannerConfig(StrictModel):
     fixed: ``p_i = p_0 + i (p_f − p_0) / N`` (eq 30 read as the brief rules).
     """
 
-    displacement_m: Vec3 = Field(
+    displacement_m: Annotated[Vec3, AfterValidator(within(2.0, "m"))] = Field(
         paper.LIFT_DISPLACEMENT_M, description="p_f − p_0 of the master flange [m]."
     )
     n_steps: int = Field(
@@ -39,7 +39,11 @@ class PlannerConfig(StrictModel):
     @model_validator(mode="after")
     def _steps_ordered(self) -> PlannerConfig:
         if self.dt_acceleration_s <= self.dt_velocity_s:
-            raise ValueError("dt_acceleration_s must be larger than dt_velocity_s (paper eq 7)")
+            raise CrossFieldError(
+                "dt_acceleration_s must be larger than dt_velocity_s (paper eq 7)",
+                "dt_acceleration_s",
+                "dt_velocity_s",
+            )
         if not any(self.displacement_m):
             raise ValueError("displacement_m must not be all zero")
         return self

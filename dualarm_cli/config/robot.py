@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from dualarm_cli import paper
-from dualarm_cli.config.base import StrictModel, Vec3, Vec7
+from dualarm_cli.config.base import CrossFieldError, JointAngles7, Position3, StrictModel
 from dualarm_cli.robot.spec import DualArmSpec, IKSettings
 
 
@@ -16,20 +16,38 @@ class RobotConfig(StrictModel):
         "iiwa14.xml",
         description="Single-arm MJCF, a name in the package's robot/models or a path.",
     )
-    left_base_xyz_m: Vec3 = Field(paper.LEFT_BASE_XYZ_M, description="Left base in world [m].")
-    right_base_xyz_m: Vec3 = Field(paper.RIGHT_BASE_XYZ_M, description="Right base in world [m].")
-    q_left_start_rad: Vec7 = Field(
+    left_base_xyz_m: Position3 = Field(paper.LEFT_BASE_XYZ_M, description="Left base in world [m].")
+    right_base_xyz_m: Position3 = Field(
+        paper.RIGHT_BASE_XYZ_M, description="Right base in world [m]."
+    )
+    q_left_start_rad: JointAngles7 = Field(
         paper.Q_LEFT_START_RAD,
         description="Start joints of the master arm [rad] (paper §5.1).",
     )
-    q_right_start_rad: Vec7 | None = Field(
+    q_right_start_rad: JointAngles7 | None = Field(
         None, description="Start joints of the slave arm [rad]; default −q_left (paper §5.1)."
     )
+
+    @field_validator("model_file")
+    @classmethod
+    def _model_loads(cls, v: str) -> str:
+        from dualarm_cli.errors import ModelError
+        from dualarm_cli.robot.model import resolve_model_file
+
+        try:
+            resolve_model_file(v)
+        except ModelError as exc:
+            raise ValueError(str(exc)) from None
+        return v
 
     @model_validator(mode="after")
     def _distinct_bases(self) -> RobotConfig:
         if self.left_base_xyz_m == self.right_base_xyz_m:
-            raise ValueError("left_base_xyz_m and right_base_xyz_m must differ")
+            raise CrossFieldError(
+                "left_base_xyz_m and right_base_xyz_m must differ",
+                "left_base_xyz_m",
+                "right_base_xyz_m",
+            )
         return self
 
     @property

@@ -16,7 +16,7 @@ from typing import Literal
 from pydantic import Field, model_validator
 
 from dualarm_cli import paper
-from dualarm_cli.config.base import StrictModel, Vec3
+from dualarm_cli.config.base import CrossFieldError, Position3, StrictModel, Vec3
 from dualarm_cli.config.common import (
     BaseRunConfig,
     RunName,
@@ -88,7 +88,11 @@ class MotionConfig(StrictModel):
             if value is not None and not value.endswith(".csv"):
                 raise ValueError(f"{field} must name a .csv file, got {value!r}")
         if self.master_csv is not None and self.intervals_csv is not None:
-            raise ValueError("set either intervals_csv or master_csv (the other to null)")
+            raise CrossFieldError(
+                "set either intervals_csv or master_csv (the other to null)",
+                "intervals_csv",
+                "master_csv",
+            )
         return self
 
 
@@ -171,14 +175,18 @@ class TransportRunConfig(BaseRunConfig):
     @model_validator(mode="after")
     def _consistent(self) -> TransportRunConfig:
         if not self.gravity_compensation and self.box_model != "none":
-            raise ValueError("box_model needs gravity_compensation: true (it lives in g(q))")
+            raise CrossFieldError(
+                "box_model needs gravity_compensation: true (it lives in g(q))",
+                "box_model",
+                "gravity_compensation",
+            )
         return self
 
 
 class CameraConfig(StrictModel):
     """MuJoCo free camera of the rendered frames."""
 
-    lookat_m: Vec3 = Field((0.25, 0.45, 0.6), description="Point looked at [m].")
+    lookat_m: Position3 = Field((0.25, 0.45, 0.6), description="Point looked at [m].")
     distance_m: float = Field(1.9, gt=0, le=20)
     azimuth_deg: float = Field(-120.0, ge=-360, le=360)
     elevation_deg: float = Field(-20.0, ge=-90, le=90)
@@ -256,15 +264,20 @@ class TransportStageConfig(StrictModel):
         check_proposed(check_runs(self.runs, refs), self.proposed_run)
         ramp_end = self.box.load_ramp_start_s + self.box.load_ramp_s
         if ramp_end > self.motion.hold_before_s + 1e-12:
-            raise ValueError(
+            raise CrossFieldError(
                 f"the box's load ramp ends at {ramp_end:g} s, after the lift starts at "
-                f"motion.hold_before_s = {self.motion.hold_before_s:g} s"
+                f"motion.hold_before_s = {self.motion.hold_before_s:g} s",
+                "box.load_ramp_s",
+                "box.load_ramp_start_s",
+                "motion.hold_before_s",
             )
         if self.grasp.weld_timeconst_s < 2 * self.simulation.timestep_s - 1e-15:
-            raise ValueError(
+            raise CrossFieldError(
                 f"grasp.weld_timeconst_s = {self.grasp.weld_timeconst_s:g} s must be at least "
                 f"2 × simulation.timestep_s = {2 * self.simulation.timestep_s:g} s (MuJoCo "
-                "would silently stiffen it)"
+                "would silently stiffen it)",
+                "grasp.weld_timeconst_s",
+                "simulation.timestep_s",
             )
         return self
 

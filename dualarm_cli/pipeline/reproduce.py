@@ -93,6 +93,15 @@ def reproduce(
 
         experiments = experiments_dir()
     overrides = load_profile(experiments / "profiles.yaml", profile, results)
+    names = [s.name for s in STEPS]
+    unknown = [o for o in only or [] if o not in names]
+    if unknown:
+        raise ConfigError(
+            "--only", "", f"unknown step {unknown[0]!r}; steps are: {', '.join(names)}"
+        )
+    from dualarm_cli.io import check_output_dir
+
+    check_output_dir(results, "--results")
     steps = [s for s in STEPS if not only or s.name in only]
     done: dict[str, Any] = {"stage": f"reproduce ({profile})"}
     with Progress(

@@ -53,6 +53,11 @@ __all__ = [
 log = logging.getLogger(__name__)
 
 
+#: Largest intervals CSV read [bytes] and longest motion it may describe [s] (as master_csv).
+MAX_INTERVALS_BYTES = 1 << 20
+MAX_MOTION_S = 600.0
+
+
 def read_intervals(path: str, n: int) -> np.ndarray:
     """The ``interval_s`` column of a CSV, checked: n finite values > 0 [s].
 
@@ -62,11 +67,19 @@ def read_intervals(path: str, n: int) -> np.ndarray:
     field = "motion.intervals_csv"
     p = Path(path)
     if not p.is_file():
-        raise ConfigError(path, field, "file not found (run 'dualarm optimize' or set it to null)")
+        raise ConfigError(
+            path,
+            field,
+            "file not found (run `dualarm optimize --config experiments/table2.yaml` in this "
+            "folder first, or set it to null to optimize on the spot)",
+        )
+    if p.stat().st_size > MAX_INTERVALS_BYTES:
+        raise ConfigError(path, field, f"larger than {MAX_INTERVALS_BYTES} bytes")
     try:
         df = pd.read_csv(p)
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-        raise ConfigError(path, field, f"cannot read CSV: {exc}") from None
+        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise ConfigError(path, field, f"cannot read CSV: {first}") from None
     if "interval_s" not in df.columns:
         raise ConfigError(path, field, f"no 'interval_s' column; columns are: {list(df.columns)}")
     x = pd.to_numeric(df["interval_s"], errors="coerce").to_numpy(float)
@@ -74,23 +87,33 @@ def read_intervals(path: str, n: int) -> np.ndarray:
         raise ConfigError(path, field, f"has {len(x)} intervals, the planner has {n} steps")
     if not np.all(np.isfinite(x) & (x > 0)):
         raise ConfigError(path, field, "every interval must be a finite number > 0 s")
+    if x.sum() > MAX_MOTION_S:
+        raise ConfigError(
+            path, field, f"the intervals add up to {x.sum():.4g} s; at most {MAX_MOTION_S:g} s"
+        )
     return x
 
 
 def master_timing(cfg: TransportStageConfig, waypoints: np.ndarray) -> MasterTiming:
     """Reads the intervals, or optimizes them on the spot (seed ``cfg.seed``, the best of
     ``motion.optimize_trials`` trials, seeded as ``optimize`` seeds them)."""
-    from dualarm_cli.optimize.executor import TrialTask, run_trial, trial_seeds
+    from dualarm_cli.pipeline.trials import TrialTask, run_trial, trial_seeds
 
-    fitness = make_fitness(waypoints, cfg.trajectory)
+    fitness = make_fitness(waypoints, cfg.trajectory.to_settings())
     if cfg.motion.intervals_csv is not None:
         x = read_intervals(cfg.motion.intervals_csv, cfg.planner.n_steps)
         source = f"file {cfg.motion.intervals_csv}"
     else:
         o, n = cfg.optimizer, cfg.motion.optimize_trials
         seeds = trial_seeds(cfg.seed, n)
+        settings, fit = o.algorithm_settings(), cfg.trajectory.to_settings()
+        bounds, budget = tuple(o.interval_bounds_s), o.evaluation_budget
         outs = [
-            run_trial(TrialTask("transport", t, o, cfg.trajectory, waypoints, seeds[t]))
+            run_trial(
+                TrialTask(
+                    "transport", t, o.algorithm, settings, fit, waypoints, seeds[t], bounds, budget
+                )
+            )
             for t in range(n)
         ]
         best = min(outs, key=lambda out: out.parts.total)

@@ -9,6 +9,7 @@ thin, shape-checked wrappers returning numpy arrays in world or flange (``LOCAL`
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -23,16 +24,46 @@ FLANGE = "flange"
 NQ = N_JOINTS
 
 
+#: Largest model file read [bytes]: an arm's MJCF is a few kilobytes.
+MAX_MODEL_BYTES = 1 << 20
+
+
 def resolve_model_file(name: str | Path) -> Path:
-    """A packaged model name (``iiwa14.xml``) or a path to an MJCF file."""
+    """A packaged model name (``iiwa14.xml``) or a path to an MJCF file, checked to parse.
+
+    Raises:
+        ModelError: the file is missing, not UTF-8 text, too large, or not an MJCF that
+            MuJoCo can load (one line naming the file and the parser's first line).
+    """
     p = Path(name)
     for candidate in (p, MODEL_DIR / p):
         if candidate.is_file():
-            return candidate.resolve()
+            path = candidate.resolve()
+            stat = path.stat()
+            _check_mjcf(str(path), stat.st_mtime_ns, stat.st_size)
+            return path
     packaged = sorted(f.name for f in MODEL_DIR.glob("*.xml"))
     raise ModelError(
         f"model file {str(name)!r} not found; packaged models are: {', '.join(packaged)}"
     )
+
+
+@lru_cache(maxsize=32)
+def _check_mjcf(path: str, mtime_ns: int, size: int) -> None:
+    """Parses the MJCF once per file version; every failure is one line naming it."""
+    del mtime_ns  # part of the cache key only
+    if size > MAX_MODEL_BYTES:
+        raise ModelError(f"{path}: model file is {size} bytes; at most {MAX_MODEL_BYTES} are read")
+    try:
+        Path(path).read_bytes().decode("utf-8")
+    except UnicodeDecodeError:
+        raise ModelError(f"{path}: not a text (UTF-8) MJCF file") from None
+    try:
+        mujoco.MjModel.from_xml_path(path)
+    except Exception as exc:  # MuJoCo's parser raises ValueError with a multi-line text
+        lines = [ln.strip() for ln in str(exc).strip().splitlines() if ln.strip()]
+        first = " ".join(lines[:2]) if lines else type(exc).__name__
+        raise ModelError(f"{path}: not a valid MJCF model ({first})") from None
 
 
 @dataclass(frozen=True)
@@ -88,7 +119,11 @@ class Arm:
         self, model_file: str | Path = "iiwa14.xml", T_world_base: np.ndarray | None = None
     ) -> None:
         self.model_file = resolve_model_file(model_file)
-        self.model = pin.buildModelFromMJCF(str(self.model_file))
+        try:
+            self.model = pin.buildModelFromMJCF(str(self.model_file))
+        except Exception as exc:  # Pinocchio's MJCF parser: one line naming the file
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+            raise ModelError(f"{self.model_file}: Pinocchio cannot load it ({first})") from None
         if self.model.nq != NQ or not self.model.existFrame(FLANGE):
             raise ModelError(f"{self.model_file}: needs 7 joints and a '{FLANGE}' site")
         self.data = self.model.createData()
