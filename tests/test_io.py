@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import json
+import subprocess
+from pathlib import Path
 
 import pandas as pd
 import pytest
 
+from dualarm_cli import io as io_module
 from dualarm_cli.config import PlanStageConfig
 from dualarm_cli.errors import IKError, SimulationError
 from dualarm_cli.io import atomic_write_text, git_revision, open_run
@@ -60,6 +63,61 @@ def test_atomic_write_text_replaces(tmp_path):
     assert p.read_text() == "two" and len(list(p.parent.iterdir())) == 1
 
 
-def test_git_revision_is_a_sha_or_unknown():
-    rev = git_revision()
-    assert rev == "unknown" or len(rev.split("+")[0]) == 40
+def _git(cwd, *args: str) -> str:
+    cmd = ["git", "-c", "user.name=t", "-c", "user.email=t@example.org", *args]
+    return subprocess.run(cmd, cwd=cwd, check=True, capture_output=True, text=True).stdout.strip()
+
+
+@pytest.fixture
+def package_in(monkeypatch, tmp_path):
+    """Makes :func:`git_revision` look for the checkout from a folder of the test's choosing."""
+    monkeypatch.setenv("GIT_CEILING_DIRECTORIES", str(tmp_path))  # never find an outer repo
+    for name in ("GIT_DIR", "GIT_WORK_TREE", "GIT_INDEX_FILE"):
+        monkeypatch.delenv(name, raising=False)
+
+    def place(folder: Path) -> None:
+        (folder / "dualarm_cli").mkdir(parents=True, exist_ok=True)
+        monkeypatch.setattr(io_module, "__file__", str(folder / "dualarm_cli" / "io.py"))
+
+    return place
+
+
+def test_git_revision_is_the_checkouts_head_and_marks_uncommitted_changes(tmp_path, package_in):
+    """A fresh repository: the sha of HEAD, ``+dirty`` once a tracked file changes, and back.
+
+    Guards against a revision that is always "unknown", a truncated or wrong sha, a lost
+    ``+dirty`` marker, and untracked files (run outputs) counted as changes.
+    """
+    repo = tmp_path / "repo"
+    package_in(repo)
+    tracked = repo / "dualarm_cli" / "io.py"
+    tracked.write_text("one\n")
+    _git(repo, "init", "-q")
+    _git(repo, "add", ".")
+    _git(repo, "commit", "-qm", "first")
+    head = _git(repo, "rev-parse", "HEAD")
+    assert len(head) == 40 and git_revision() == head
+    (repo / "untracked.csv").write_text("a\n")
+    assert git_revision() == head  # untracked files are not uncommitted changes
+    tracked.write_text("two\n")
+    assert git_revision() == head + "+dirty"
+    _git(repo, "commit", "-qam", "second")
+    second = _git(repo, "rev-parse", "HEAD")
+    assert second != head and git_revision() == second
+
+
+def test_git_revision_is_unknown_outside_a_repository(tmp_path, package_in):
+    """No repository above the package (an installed wheel): exactly "unknown"."""
+    package_in(tmp_path / "site-packages")
+    assert git_revision() == "unknown"
+
+
+def test_git_revision_of_this_checkout():
+    """Inside the project's own checkout the manifest names its HEAD (skipped in an sdist)."""
+    root = Path(io_module.__file__).resolve().parents[1]
+    try:
+        head = _git(root, "rev-parse", "HEAD")
+    except (OSError, subprocess.CalledProcessError):
+        pytest.skip("the tests do not run inside a git checkout")
+    dirty = _git(root, "status", "--porcelain", "--untracked-files=no")
+    assert git_revision() == head + ("+dirty" if dirty else "")
