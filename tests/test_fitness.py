@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 import pytest
 from scipy.integrate import quad
@@ -84,4 +82,25 @@ def test_bad_waypoints():
         make_fitness(np.zeros((5, 3)), FitnessSettings())
     with pytest.raises(DualarmError):
         make_fitness(np.zeros(5), FitnessSettings())
-    assert dataclasses.is_dataclass(make_fitness(np.eye(4), FitnessSettings()))
+    with pytest.raises(DualarmError, match="no joint moves"):
+        make_fitness(np.ones((4, 3)), FitnessSettings())
+
+
+def test_smallest_valid_input_scores_like_scipy():
+    """Three intervals, four joints (np.eye(4)): the values of eq (9), not just its type.
+
+    Guards the smallest accepted shape against an off-by-one in the pieces or the joints.
+    """
+    fit = make_fitness(np.eye(4), FitnessSettings())
+    assert fit.n_intervals == 3 and list(fit.moving) == [0, 1, 2, 3]
+    h = np.array([0.8, 0.5, 1.1])
+    t, ref = scipy_spline(h, np.eye(4))
+    jerk2 = sum(quad(lambda x: float(np.sum(ref(x, 3) ** 2)), t[i], t[i + 1])[0] for i in range(3))
+    ts = np.concatenate([t[i] + sample_fractions(10) * h[i] for i in range(3)])
+    pv = np.sum(np.maximum(np.abs(ref(ts, 1)) - 0.4, 0) ** 2)
+    pa = np.sum(np.maximum(np.abs(ref(ts, 2)) - 1.0, 0) ** 2)
+    parts = fit.parts(h)
+    assert parts.jerk_integral == pytest.approx(jerk2, rel=1e-9)
+    assert parts.velocity_penalty == pytest.approx(pv, rel=1e-9) and pv > 0
+    assert parts.acceleration_penalty == pytest.approx(pa, rel=1e-9) and pa > 0
+    assert fit(h) == pytest.approx(2.4**2 + jerk2 + pv + pa, rel=1e-9)
