@@ -2,53 +2,103 @@
 
 from __future__ import annotations
 
+import ctypes.util
+import json
 import os
 import subprocess
 import sys
 
-import numpy as np
 import pytest
 
-from dualarm_cli.sim.dual_scene import load_scene
-
 PROBE = """
+import json, sys
+import numpy as np
+from dualarm_cli._mujoco import mujoco
 from dualarm_cli.sim.dual_scene import load_scene
 from dualarm_cli.errors import RenderUnavailableError
 from dualarm_cli.sim.render import render_states
 m, _ = load_scene()
+q1 = m.qpos0.copy()
+q1[:7] += 0.6  # a second pose: the left arm swung away
+out = {}
 try:
-    render_states(m, [m.qpos0])
+    frames = render_states(m, [m.qpos0, q1], width=160, height=120)
 except RenderUnavailableError as exc:
-    print("UNAVAILABLE", exc)
+    out["unavailable"] = str(exc)
 else:
-    print("RENDERED")
+    out["shape"] = list(frames[0].shape)
+    out["dtype"] = str(frames[0].dtype)
+    out["std"] = float(frames[0].std())
+    out["pose_change"] = float(np.abs(frames[1].astype(int) - frames[0].astype(int)).mean())
+d = mujoco.MjData(m)
+for _ in range(200):
+    mujoco.mj_step(m, d)
+out["sim_time"] = d.time
+out["sim_finite"] = bool(np.all(np.isfinite(d.qpos)))
+print("RESULT " + json.dumps(out))
 """
 
 
-@pytest.mark.parametrize("backend", ["osmesa-missing", "nonsense"])
-def test_missing_or_invalid_backend_is_reported_not_fatal(backend):
-    gl = "osmesa" if backend == "osmesa-missing" else "nonsense"
-    env = {**os.environ, "MUJOCO_GL": gl}
+def probe(backend: str) -> dict:
+    """Runs PROBE in a fresh interpreter with ``MUJOCO_GL=backend`` (MuJoCo reads it at import)."""
+    env = {**os.environ, "MUJOCO_GL": backend}
     out = subprocess.run(
-        [sys.executable, "-c", PROBE], env=env, capture_output=True, text=True, timeout=120
+        [sys.executable, "-c", PROBE], env=env, capture_output=True, text=True, timeout=180
     )
     assert out.returncode == 0, out.stderr
-    if gl == "osmesa" and "RENDERED" in out.stdout:
-        pytest.skip("this machine has OSMesa")
-    assert "UNAVAILABLE" in out.stdout and "MUJOCO_GL" in out.stdout
+    line = next(ln for ln in out.stdout.splitlines() if ln.startswith("RESULT "))
+    return json.loads(line.removeprefix("RESULT "))
+
+
+def egl_is_expected() -> bool:
+    """CI and any machine with libEGL (Mesa) must render: there a skip would hide a bug."""
+    return os.environ.get("CI", "").lower() == "true" or ctypes.util.find_library("EGL") is not None
+
+
+def assert_simulation_ran(res: dict) -> None:
+    assert res["sim_finite"] and res["sim_time"] > 0
+
+
+@pytest.mark.parametrize("backend", ["disable", "nonsense"])
+def test_without_gl_rendering_is_one_line_and_simulation_still_works(backend):
+    """On every machine: a disabled or invalid backend gives the one-line RenderUnavailableError.
+
+    Guards the degraded path that a machine without GL takes: no crash at import, a message
+    naming MUJOCO_GL on one line, and a simulation that still steps.
+    """
+    res = probe(backend)
+    msg = res["unavailable"]
+    assert msg.startswith("offscreen rendering unavailable") and "\n" not in msg
+    assert "MUJOCO_GL" in msg and (backend == "disable" or repr(backend) in msg)
+    assert_simulation_ran(res)
+
+
+def test_osmesa_renders_or_says_why_not():
+    """OSMesa is often missing: either a real frame or the one-line message, and sim works."""
+    res = probe("osmesa")
+    if "unavailable" in res:
+        assert "MUJOCO_GL" in res["unavailable"] and "\n" not in res["unavailable"]
+    else:
+        assert res["shape"] == [120, 160, 3] and res["std"] > 5
+    assert_simulation_ran(res)
 
 
 def test_egl_renders_a_frame():
-    from dualarm_cli.errors import RenderUnavailableError
-    from dualarm_cli.sim.render import render_states
+    """EGL (Mesa on the CPU) renders a non-blank frame that follows the pose.
 
-    m, _ = load_scene()
-    try:
-        frames = render_states(m, [m.qpos0], width=160, height=120)
-    except RenderUnavailableError as exc:
-        pytest.skip(f"no GL here: {exc}")
-    assert frames[0].shape == (120, 160, 3) and frames[0].dtype == np.uint8
-    assert frames[0].std() > 5  # not a blank image
+    Fails, rather than skips, on CI and wherever libEGL is installed (here), so a broken
+    renderer cannot hide behind "no GL". Skips only on a machine that has no EGL at all,
+    where the test above still asserts the degraded path.
+    """
+    res = probe("egl")
+    if "unavailable" in res:
+        if egl_is_expected():
+            pytest.fail(f"EGL is present but rendering failed: {res['unavailable']}")
+        pytest.skip(f"no EGL on this machine: {res['unavailable']}")
+    assert res["shape"] == [120, 160, 3] and res["dtype"] == "uint8"
+    assert res["std"] > 5  # not a blank image
+    assert res["pose_change"] > 0.5  # the frame shows the state it was given
+    assert_simulation_ran(res)
 
 
 SIM_GUARD_PROBE = """
