@@ -61,8 +61,12 @@ def test_identical_folders_pass(dirs):
 
 
 def test_a_committed_run_folder_against_itself_passes(tmp_path):
-    shutil.copytree(ROOT / "results" / "plan", tmp_path / "plan")
-    assert compare(ROOT / "results" / "plan", tmp_path / "plan").exit_code == 0
+    """Real plan tables (a frozen copy in tests/data, not generated results/) match themselves."""
+    plan = ROOT / "tests" / "data" / "plan_run"
+    shutil.copytree(plan, tmp_path / "plan")
+    res = compare(plan, tmp_path / "plan")
+    assert res.exit_code == 0, res.output
+    assert "no regression: 2 tables" in res.output
 
 
 def test_a_change_beyond_tolerance_fails_and_is_named(dirs):

@@ -22,7 +22,8 @@ from dualarm_cli.pipeline.transport_run import run_transport
 
 ROOT = Path(__file__).resolve().parents[1]
 EXPERIMENT = str(ROOT / "experiments/transport.yaml")
-INTERVALS = str(ROOT / "results/optimize/table2/best_intervals.csv")
+#: Table 2's best intervals, a frozen copy of results/optimize/table2/best_intervals.csv.
+INTERVALS = str(ROOT / "tests/data/best_intervals.csv")
 runner = CliRunner()
 #: A shortened lift: 1 s hold (the box share taken up from 0.1 to 0.7 s), the full 0.3 m
 #: master path 2.5× faster than optimized (≈ 4.8 s), 1 s hold.
