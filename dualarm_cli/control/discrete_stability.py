@@ -8,8 +8,9 @@ step and the joint damping ``D`` implicit (``implicitfast``), then ``q ← q + h
     (M + h D) v⁺ = M v − h (K_p e + K_d v),     e⁺ = e + h v⁺.
 
 The closed loop is stable at period ``h`` when the spectral radius of this map is < 1. For
-one joint with inertia ``m`` the velocity loop alone needs ``h K_d / (m + h D) < 2``: light
-links with no reflected rotor inertia and a large ``K_d`` break it.
+one joint with inertia ``m`` the velocity loop alone, ``v⁺ = (m − h K_d)/(m + h D) v``, needs
+``h K_d < 2m + h D``: light links with no reflected rotor inertia and a large ``K_d`` break
+it. (``velocity_ratio = h K_d / (m + h D)`` below 2 is the same test only when D = 0.)
 """
 
 from __future__ import annotations
