@@ -188,6 +188,9 @@ def test_an_interrupted_run_leaves_no_table_and_resumes_where_it_stopped(
     counted["fail_on"] = k + 1
     res = runner.invoke(app, [*OPTIMIZE, "--jobs", "1", "--out", str(tmp_path / "run")])
     assert res.exit_code == 130 and counted["calls"] == k + 1  # Ctrl-C: 128 + SIGINT
+    lines = res.output.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("interrupted: ")
+    assert str(cache_dir) in lines[0] and "run the same command again to resume" in lines[0]
     assert not (tmp_path / "run").exists()
     assert [p.name for p in tmp_path.iterdir()] == ["cache"]  # no temporary run folder left
     assert len(ResultCache(cache_dir).entries("optimize.trial")) == k
