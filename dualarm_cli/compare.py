@@ -65,12 +65,20 @@ class CompareReport:
         return any(f.failed for f in self.findings)
 
 
+#: Folders of a results folder that hold no stage's tables.
+NOT_STAGES = frozenset({"reference", "bench", "ci"})
+
+
 def _tables(root: Path) -> dict[str, Path]:
+    """The stage tables under ``root``: not hidden, not timings, not reference/bench/ci."""
     out = {}
     for p in sorted(root.rglob("*.csv")):
         rel = p.relative_to(root)
-        if not any(part.startswith(".") for part in rel.parts):
-            out[rel.as_posix()] = p
+        if any(part.startswith(".") for part in rel.parts) or p.name == "timings.csv":
+            continue
+        if len(rel.parts) > 1 and rel.parts[0] in NOT_STAGES:
+            continue
+        out[rel.as_posix()] = p
     return out
 
 

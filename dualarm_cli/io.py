@@ -11,6 +11,12 @@ The output folder is checked before any work (:func:`check_output_dir`): a path 
 a file, lies under a file, or cannot be written is refused at once, and a user's file is
 never renamed or moved. Hidden publishing folders left by runs that were killed (their
 process no longer exists) are removed by the next run into the same folder.
+
+Re-running with the same config and seed changes nothing but the timing files: wall
+times and real-time factors (:data:`TIMING_KEYS`) are taken out of every table and JSON
+file as they are written and collected in ``timings.csv`` / ``timings.json``; figures are
+written without creation dates; the manifest's git revision ignores changes under
+``results/``.
 """
 
 from __future__ import annotations
@@ -41,6 +47,25 @@ PACKAGES = ("numpy", "scipy", "pin", "mujoco", "pydantic", "pandas", "matplotlib
 
 
 FAILED_SUFFIX = ".failed"
+#: Columns and JSON keys that are measurements of this machine, not results of the run.
+TIMING_KEYS = frozenset({"time_s", "wall_time_s", "real_time_factor", "median_time_s"})
+TIMINGS_TABLE, TIMINGS_JSON = "timings.csv", "timings.json"
+
+
+def split_timings(obj: Any) -> tuple[Any, Any]:
+    """(``obj`` without its :data:`TIMING_KEYS`, the removed part with the same nesting)."""
+    if not isinstance(obj, dict):
+        return obj, None
+    clean, timed = {}, {}
+    for k, v in obj.items():
+        if k in TIMING_KEYS:
+            timed[k] = v
+            continue
+        c, t = split_timings(v)
+        clean[k] = c
+        if t:
+            timed[k] = t
+    return clean, timed or None
 
 
 class OutputError(DualarmError):
@@ -132,8 +157,16 @@ def git_revision() -> str:
             timeout=5,
             check=True,
         ).stdout.strip()
-        dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no"],
+        dirty = subprocess.run(  # results/ is what a run writes: not a change of the code
+            [
+                "git",
+                "status",
+                "--porcelain",
+                "--untracked-files=no",
+                "--",
+                ":/",
+                ":(exclude,top)results",
+            ],
             cwd=here,
             capture_output=True,
             text=True,
@@ -168,6 +201,8 @@ class RunWriter:
         self.tmp_dir.mkdir(parents=True)
         self.started = time.perf_counter()
         self.files: list[str] = []
+        self.timing_rows: list[dict[str, Any]] = []
+        self.timing_json: dict[str, Any] = {}
 
     def path(self, name: str) -> Path:
         """Path of an output inside the run (for writers this class does not wrap)."""
@@ -183,12 +218,30 @@ class RunWriter:
         return p
 
     def write_json(self, name: str, obj: Any) -> Path:
-        return self.write_text(name, json.dumps(obj, indent=2, default=_json_default) + "\n")
+        """Writes JSON; timing keys go to ``timings.json`` under the file's name."""
+        clean, timed = split_timings(obj)
+        if timed:
+            self.timing_json[name] = timed
+        return self.write_text(name, json.dumps(clean, indent=2, default=_json_default) + "\n")
 
     def write_table(
         self, name: str, df: pd.DataFrame, markdown: bool = True, floatfmt: str = ".6g"
     ) -> Path:
-        """Writes ``<name>.csv`` and, unless told otherwise, ``<name>.md``."""
+        """Writes ``<name>.csv`` and, unless told otherwise, ``<name>.md``.
+
+        Timing columns go to ``timings.csv`` (one row per value: table, row key, column,
+        value), keyed by the table's non-float columns.
+        """
+        timed = [c for c in df.columns if c in TIMING_KEYS]
+        if timed:
+            keys = [c for c in df.columns if c not in timed and df[c].dtype.kind not in "fc"]
+            for _, row in df.iterrows():
+                key = ";".join(f"{k}={row[k]}" for k in keys)
+                for c in timed:
+                    self.timing_rows.append(
+                        {"table": name, "key": key, "column": c, "value": row[c]}
+                    )
+            df = df.drop(columns=timed)
         p = self.path(f"{name}.csv")
         df.to_csv(p, index=False, float_format="%.10g")
         if markdown:
@@ -200,7 +253,8 @@ class RunWriter:
         import matplotlib.pyplot as plt
 
         fig.savefig(self.path(f"{name}.png"), dpi=130, bbox_inches="tight")
-        fig.savefig(self.path(f"{name}.pdf"), bbox_inches="tight")
+        # no creation date: the same data gives byte-identical files
+        fig.savefig(self.path(f"{name}.pdf"), bbox_inches="tight", metadata={"CreationDate": None})
         plt.close(fig)
 
     def manifest(self, status: str, error: str | None = None) -> dict[str, Any]:
@@ -214,7 +268,6 @@ class RunWriter:
             "git_revision": git_revision(),
             "command": sys.argv,
             "platform": platform.platform(),
-            "wall_time_s": round(time.perf_counter() - self.started, 3),
             "files": sorted(self.files),
         }
 
@@ -229,6 +282,14 @@ class RunWriter:
         A failed run goes to :attr:`failed_dir` instead, leaving the destination as it was.
         """
         self.write_text("config.yaml", dump_resolved(self.config))
+        self.timing_json["manifest.json"] = {
+            "wall_time_s": round(time.perf_counter() - self.started, 3)
+        }
+        self.write_text(TIMINGS_JSON, json.dumps(self.timing_json, indent=2, default=_json_default))
+        if self.timing_rows:
+            pd.DataFrame(self.timing_rows).to_csv(
+                self.path(TIMINGS_TABLE), index=False, float_format="%.6g"
+            )
         self.path("manifest.json")
         (self.tmp_dir / "manifest.json").write_text(
             json.dumps(self.manifest(status, error), indent=2, default=_json_default) + "\n"

@@ -12,6 +12,8 @@ def tables(folder: Path) -> dict[str, list[list[str]]]:
     """Every CSV under ``folder`` as rows of text cells, timing columns dropped."""
     out = {}
     for path in sorted(folder.rglob("*.csv")):
+        if path.name == "timings.csv":  # this machine's speed, not a result
+            continue
         with open(path, newline="") as fh:
             rows = list(csv.reader(fh))
         keep = [i for i, name in enumerate(rows[0]) if not is_timing_column(name)]

@@ -124,17 +124,18 @@ def tiny_run(tmp_path_factory) -> Path:
 
 
 @pytest.mark.parametrize(
-    ("column", "factor", "caught"), [("avg_fitness", 1.001, True), ("time_s", 3.0, False)]
+    ("table", "column", "factor", "caught"),
+    [("trials.csv", "avg_fitness", 1.001, True), ("timings.csv", "value", 3.0, False)],
 )
 def test_the_check_sees_a_one_digit_change_but_not_a_timing(
-    tiny_run, tmp_path, column, factor, caught
+    tiny_run, tmp_path, table, column, factor, caught
 ):
     for path in tiny_run.glob("*.csv"):
         (tmp_path / path.name).write_text(path.read_text())
-    with open(tmp_path / "trials.csv", newline="") as fh:
+    with open(tmp_path / table, newline="") as fh:
         rows = list(csv.reader(fh))
     i = rows[0].index(column)
     rows[1][i] = f"{float(rows[1][i]) * factor:.10g}"
-    with open(tmp_path / "trials.csv", "w", newline="") as fh:
+    with open(tmp_path / table, "w", newline="") as fh:
         csv.writer(fh, lineterminator="\n").writerows(rows)
-    assert differences(tiny_run, tmp_path) == (["trials.csv: differs"] if caught else [])
+    assert differences(tiny_run, tmp_path) == ([f"{table}: differs"] if caught else [])

@@ -27,7 +27,9 @@ def test_successful_run_publishes_everything(tmp_path):
     assert manifest["status"] == "ok" and manifest["seed"] == 3 and manifest["stage"] == "plan"
     assert manifest["config"]["planner"]["n_steps"] == 50
     assert {"numpy", "mujoco", "pin"} <= set(manifest["versions"])
-    assert manifest["wall_time_s"] >= 0 and manifest["git_revision"]
+    assert "wall_time_s" not in manifest and manifest["git_revision"]
+    timings = json.loads((out / "timings.json").read_text())
+    assert timings["manifest.json"]["wall_time_s"] >= 0
     assert not list(tmp_path.glob(".*tmp*"))
 
 
@@ -127,3 +129,30 @@ def test_git_revision_of_this_checkout():
         pytest.skip("the tests do not run inside a git checkout")
     dirty = _git(root, "status", "--porcelain", "--untracked-files=no")
     assert git_revision() == head + ("+dirty" if dirty else "")
+
+
+def test_timings_leave_the_tables_and_json_and_figures_are_byte_identical(tmp_path):
+    import matplotlib.pyplot as plt
+
+    outs = []
+    for name in ("a", "b"):
+        out = tmp_path / name
+        with open_run(out, "plan", PlanStageConfig(), seed=0) as run:
+            run.write_table("t", pd.DataFrame({"run": ["x"], "best": [1.5], "time_s": [0.1]}))
+            run.write_json("summary.json", {"best": 1.5, "gradient": {"time_s": 2.0, "f": 3}})
+            fig, ax = plt.subplots()
+            ax.plot([0, 1], [0, 1])
+            run.save_figure("fig", fig)
+        outs.append(out)
+    a, b = outs
+    assert "time_s" not in (a / "t.csv").read_text()
+    assert json.loads((a / "summary.json").read_text()) == {"best": 1.5, "gradient": {"f": 3}}
+    timings = pd.read_csv(a / "timings.csv")
+    assert timings.to_dict("records") == [
+        {"table": "t", "key": "run=x", "column": "time_s", "value": 0.1}
+    ]
+    assert json.loads((a / "timings.json").read_text())["summary.json"] == {
+        "gradient": {"time_s": 2.0}
+    }
+    for f in ("t.csv", "t.md", "summary.json", "fig.png", "fig.pdf", "manifest.json"):
+        assert (a / f).read_bytes() == (b / f).read_bytes(), f

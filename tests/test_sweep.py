@@ -64,7 +64,8 @@ def test_a_sweep_on_a_local_dask_cluster_equals_the_local_process_result(tmp_pat
     assert list(local.columns[:3]) == ["point", "seed", "optimizer.scheme"]
     assert local[["seed", "optimizer.scheme"]].values.tolist() == [[0, 1], [0, 3], [1, 1], [1, 3]]
     results = [c for c in local.columns if not is_timing_column(c)]
-    assert "time_s" in local.columns and "time_s" not in results
+    assert "time_s" not in local.columns  # timings live in timings.csv, not in the table
+    assert (tmp_path / "local" / "timings.csv").is_file()
     pd.testing.assert_frame_equal(local[results], dask[results])
     ran = cluster.scheduler.task_prefixes.get("run")  # the trials did run on the cluster
     assert ran is not None and ran.max_exec_time > 0, cluster.scheduler.task_prefixes
