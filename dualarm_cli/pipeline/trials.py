@@ -14,6 +14,8 @@ cluster); any other executor can be passed in. With a
 :class:`~dualarm_cli.cache.ResultCache`, a trial already done (same optimizer and fitness
 config, waypoints and seed, and the same code: the modules the method's call reaches)
 is loaded instead of run, and each finished trial is stored as soon as it comes back.
+Trials run with one BLAS/OpenMP thread per process, in this process as in the workers
+(issue 11 item 8), so ``jobs`` trials at once use ``jobs`` cores.
 """
 
 from __future__ import annotations
@@ -34,7 +36,13 @@ from dualarm_cli.errors import DualarmError
 from dualarm_cli.optimize.feasible import FeasibleResult, make_feasible
 from dualarm_cli.optimize.protocol import call_optimizer
 from dualarm_cli.optimize.result import Bounds, OptimizerResult
-from dualarm_cli.parallel import InlineExecutor, check_scheduler, completed, open_executor
+from dualarm_cli.parallel import (
+    InlineExecutor,
+    check_scheduler,
+    completed,
+    one_blas_thread,
+    open_executor,
+)
 from dualarm_cli.trajectory.fitness import FitnessParts, FitnessSettings, make_fitness
 
 log = logging.getLogger(__name__)
@@ -158,7 +166,9 @@ def run_trials(
     if cache.enabled:
         log.info("%d of %d trials loaded from %s", len(tasks) - len(todo), len(tasks), cache.root)
     if todo:
-        with _executor(executor, jobs, scheduler) as ex:
+        # The limit matters for inline trials (jobs = 1), whose batched fitness runs here;
+        # pool workers set their own (parallel.limit_worker_threads).
+        with _executor(executor, jobs, scheduler) as ex, one_blas_thread():
             for j, outcome in completed(ex, _run, [tasks[i] for i in todo]):
                 i = todo[j]
                 out[i] = outcome
