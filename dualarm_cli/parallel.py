@@ -227,18 +227,18 @@ def connect_scheduler(address: str, deadline_s: float = SCHEDULER_DEADLINE_S) ->
     hand = _Handshake(address, remaining)
     thread = threading.Thread(target=hand.run, name=f"dask-handshake {address}", daemon=True)
     thread.start()
-    thread.join(remaining)
-    with hand.lock:
-        if hand.client is not None:
-            return hand.client
-        if hand.error is None:  # still running: leave it; it closes any late client itself
-            hand.abandoned = True
-            raise _scheduler_error(
-                address, f"no Dask handshake within {deadline_s:g} s (another service?)"
-            )
-        exc = hand.error
-    if isinstance(exc, KeyboardInterrupt):
-        raise exc
+    try:
+        thread.join(remaining)
+    finally:  # also on Ctrl-C: a thread still running is left to close any late client
+        with hand.lock:
+            client, exc = hand.client, hand.error
+            hand.abandoned = client is None and exc is None
+    if client is not None:
+        return client
+    if exc is None:
+        raise _scheduler_error(
+            address, f"no Dask handshake within {deadline_s:g} s (another service?)"
+        )
     if isinstance(exc, MemoryError):  # a banner read as a Dask frame length
         raise _scheduler_error(address, "not a Dask scheduler (it sent something else first)")
     detail = str(exc).strip().splitlines()[0] if str(exc).strip() else ""

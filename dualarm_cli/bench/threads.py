@@ -7,7 +7,9 @@ with one CPU-bound process, a pure-Python busy loop started for the run and stop
 it. Quiet and loaded runs alternate in one loop, so both see the same background load from
 anything else on the machine; the figures are medians. On a machine with two or more cores
 the loaded trial should stay within :data:`LOADED_TARGET_RATIO` of the quiet one; the
-last row shows what the limit buys: a loaded trial with BLAS at its default thread count.
+last row, in the same loop, shows what the limit buys: a loaded trial with BLAS at its
+default thread count. The note gives the load average: on a machine already busy with
+other work, no figure here is a quiet one.
 """
 
 from __future__ import annotations
@@ -92,11 +94,12 @@ def run(repeats: int) -> pd.DataFrame:
     """Medians of ``repeats`` interleaved quiet and loaded trials; ``bench.COLUMNS``."""
     once = _trial()
     _limited(once)  # warm-up: first-call costs (imports, caches) stay out of the figures
-    quiet, loaded = [], []
+    quiet, loaded, unlimited = [], [], []
     for _ in range(max(repeats, 3)):
         quiet.append(_limited(once))
         loaded.append(_loaded(lambda: _limited(once)))
-    unlimited = [_loaded(once) for _ in range(max(min(repeats, 3), 1))]
+        unlimited.append(_loaded(once))
+    background = os.getloadavg()[0]  # other users' load, which no interleaving removes
     q, lo, un = (float(np.median(v)) for v in (quiet, loaded, unlimited))
     ratio = lo / q
     verdict = "met" if ratio <= LOADED_TARGET_RATIO else "missed"
@@ -109,7 +112,8 @@ def run(repeats: int) -> pd.DataFrame:
             "same trial, quiet",
             q,
             ratio,
-            f"target loaded/quiet ≤ {LOADED_TARGET_RATIO}: {verdict} ({cores} cores)",
+            f"target loaded/quiet ≤ {LOADED_TARGET_RATIO}: {verdict} ({cores} cores, "
+            f"load average {background:.1f} at the end)",
         ),
         (
             "improved trial, one busy process beside it, BLAS at its default threads",
@@ -118,7 +122,7 @@ def run(repeats: int) -> pd.DataFrame:
             "same, 1 BLAS thread",
             lo,
             un / lo,
-            f"what the thread limit saves under load; {len(unlimited)} runs",
+            "what the thread limit saves under load (interleaved with the rows above)",
         ),
     ]
     df = pd.DataFrame(
