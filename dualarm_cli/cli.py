@@ -39,7 +39,13 @@ SetOpt = Annotated[
     list[str] | None, typer.Option("--set", help="Override: dotted.key=value (repeatable).")
 ]
 OutOpt = Annotated[
-    Path | None, typer.Option("--out", help="Output folder (default results/<stage>).")
+    Path | None,
+    typer.Option(
+        "--out",
+        help="The folder this run writes, exactly (default: results/<stage>; optimize: "
+        "results/optimize/<experiment.name>, e.g. results/optimize/table1).",
+        show_default=False,
+    ),
 ]
 QuietOpt = Annotated[bool, typer.Option("--quiet", "-q", help="No progress bars or summary.")]
 JobsOpt = Annotated[int | None, typer.Option(help="Parallel worker processes.")]
@@ -97,10 +103,16 @@ def _interrupted_line() -> str:
     return f"interrupted: nothing was published and earlier results are untouched; {kept}"
 
 
-def _out(out: Path | None, default: str) -> Path:
-    """The output folder (``--out`` or the stage's default), refused at once if unusable."""
+def _out(out: Path | None, default: str | None) -> Path | None:
+    """The output folder (``--out`` or the stage's default), refused at once if unusable.
+
+    ``default=None``: the stage derives it from its config (optimize: one folder per
+    experiment) and checks it itself before any work.
+    """
     from dualarm_cli.io import check_output_dir
 
+    if out is None and default is None:
+        return None
     return check_output_dir(out if out is not None else Path(default))
 
 
@@ -112,6 +124,15 @@ def _config_path(config: Path | None, stage: str) -> Path:
     return experiment_path(stage)
 
 
+def _stage(run: Callable[..., dict], stage: str, config: Path | None, set_, *args, **kwargs):
+    """Calls a stage's ``run_from_cli`` with the run's provenance recorded (io.invocation)."""
+    from dualarm_cli.io import invocation
+
+    path = _config_path(config, stage)
+    with invocation(path, list(set_ or [])):
+        return run(path, list(set_ or []), *args, **kwargs)
+
+
 @app.command()
 def plan(
     config: ConfigOpt = None, set_: SetOpt = None, out: OutOpt = None, quiet: QuietOpt = False
@@ -120,9 +141,7 @@ def plan(
     from dualarm_cli.pipeline import plan as stage
 
     run_guarded(
-        lambda: stage.run_from_cli(
-            _config_path(config, "plan"), set_ or [], _out(out, "results/plan"), quiet
-        ),
+        lambda: _stage(stage.run_from_cli, "plan", config, set_, _out(out, "results/plan"), quiet),
         quiet,
     )
 
@@ -153,10 +172,12 @@ def optimize(
     from dualarm_cli.pipeline import optimize as stage
 
     run_guarded(
-        lambda: stage.run_from_cli(
-            _config_path(config, "optimize"),
-            set_ or [],
-            _out(out, "results/optimize"),
+        lambda: _stage(
+            stage.run_from_cli,
+            "optimize",
+            config,
+            set_,
+            _out(out, None),
             quiet,
             algorithm=algorithm,
             scheme=scheme,
@@ -184,9 +205,11 @@ def sweep(
     from dualarm_cli.pipeline import sweep as stage
 
     run_guarded(
-        lambda: stage.run_from_cli(
-            _config_path(config, "sweep"),
-            set_ or [],
+        lambda: _stage(
+            stage.run_from_cli,
+            "sweep",
+            config,
+            set_,
             _out(out, "results/sweep"),
             quiet,
             jobs=jobs,
@@ -209,9 +232,11 @@ def control(
     from dualarm_cli.pipeline import control as stage
 
     run_guarded(
-        lambda: stage.run_from_cli(
-            _config_path(config, "control"),
-            set_ or [],
+        lambda: _stage(
+            stage.run_from_cli,
+            "control",
+            config,
+            set_,
             _out(out, "results/control"),
             quiet,
             cache=not no_cache,
@@ -222,14 +247,24 @@ def control(
 
 @app.command()
 def transport(
-    config: ConfigOpt = None, set_: SetOpt = None, out: OutOpt = None, quiet: QuietOpt = False
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    out: OutOpt = None,
+    quiet: QuietOpt = False,
+    no_cache: NoCacheOpt = False,
 ) -> None:
     """The 10 kg dual-arm lift in MuJoCo (paper §4.3, §6): Figures 9–10 and a table."""
     from dualarm_cli.pipeline import transport as stage
 
     run_guarded(
-        lambda: stage.run_from_cli(
-            _config_path(config, "transport"), set_ or [], _out(out, "results/transport"), quiet
+        lambda: _stage(
+            stage.run_from_cli,
+            "transport",
+            config,
+            set_,
+            _out(out, "results/transport"),
+            quiet,
+            cache=not no_cache,
         ),
         quiet,
     )

@@ -21,6 +21,8 @@ written without creation dates; the manifest's git revision ignores changes unde
 
 from __future__ import annotations
 
+import contextvars
+import datetime
 import json
 import logging
 import os
@@ -47,6 +49,32 @@ PACKAGES = ("numpy", "scipy", "pin", "mujoco", "pydantic", "pandas", "matplotlib
 
 
 FAILED_SUFFIX = ".failed"
+#: What the current command was asked to run (set by the CLI around a stage; see
+#: :func:`invocation`): the experiment file, the ``--set`` overrides, the profile.
+_INVOCATION: contextvars.ContextVar[dict[str, Any] | None] = contextvars.ContextVar(
+    "dualarm_invocation", default=None
+)
+
+
+@contextmanager
+def invocation(experiment: Path | str, overrides: list[str], profile: str | None = None):
+    """Records, for the runs published inside, which experiment and overrides made them."""
+    token = _INVOCATION.set(
+        {"experiment": _display(Path(experiment)), "overrides": list(overrides), "profile": profile}
+    )
+    try:
+        yield
+    finally:
+        _INVOCATION.reset(token)
+
+
+def _display(path: Path) -> str:
+    try:
+        return str(path.resolve().relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
+
+
 #: Columns and JSON keys that are measurements of this machine, not results of the run.
 TIMING_KEYS = frozenset({"time_s", "wall_time_s", "real_time_factor", "median_time_s"})
 TIMINGS_TABLE, TIMINGS_JSON = "timings.csv", "timings.json"
@@ -263,6 +291,9 @@ class RunWriter:
             "status": status,
             "error": error,
             "seed": self.seed,
+            "invocation": _INVOCATION.get()
+            or {"experiment": None, "overrides": [], "profile": None},
+            "date": datetime.date.today().isoformat(),
             "config": self.config.model_dump(mode="json"),
             "versions": package_versions(),
             "git_revision": git_revision(),

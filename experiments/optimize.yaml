@@ -4,7 +4,7 @@ planner: ../configs/planner.yaml
 trajectory: ../configs/trajectory.yaml
 optimizer: ../configs/optimizer.yaml
 experiment:
-  name: optimize
+  name: default      # results/optimize/default unless --out says otherwise
   table: none
   trials: 3
   jobs: 2

@@ -202,7 +202,7 @@ def test_an_interrupted_run_leaves_no_table_and_resumes_where_it_stopped(
     monkeypatch.setenv("DUALARM_CACHE", "off")
     res = runner.invoke(app, [*OPTIMIZE, "--jobs", "2", "--out", str(tmp_path / "fresh")])
     assert res.exit_code == 0, res.output
-    assert differences(tmp_path / "run" / "optimize", tmp_path / "fresh" / "optimize") == []
+    assert differences(tmp_path / "run", tmp_path / "fresh") == []
 
 
 def test_a_killed_worker_is_one_line_and_the_rerun_resumes(tmp_path, monkeypatch, counted):
@@ -241,7 +241,7 @@ def test_corrupt_entries_are_ignored_and_recomputed(tmp_path, monkeypatch, count
     counted["calls"] = 0
     assert runner.invoke(app, [*args, str(tmp_path / "b")]).exit_code == 0
     assert counted["calls"] == 3
-    assert differences(tmp_path / "a" / "optimize", tmp_path / "b" / "optimize") == []
+    assert differences(tmp_path / "a", tmp_path / "b") == []
     counted["calls"] = 0
     assert runner.invoke(app, [*args, str(tmp_path / "c"), "--no-cache"]).exit_code == 0
     assert counted["calls"] == TRIALS

@@ -53,6 +53,8 @@ TINY_ESGA = [
 
 
 def invoke(stage: str, config: str, out: Path, *extra: str):
+    if stage == "optimize":  # --out is the run folder: one sub-folder per experiment here
+        out = out / Path(config).stem
     res = runner.invoke(
         app, [stage, "--config", str(ROOT / "experiments" / config), "--out", str(out), *extra]
     )

@@ -65,7 +65,7 @@ def test_example_b_lands_in_table_1_figure_5_and_the_report(tmp_path, monkeypatc
             "--no-cache",
             "--quiet",
             "--out",
-            str(tmp_path / "optimize"),
+            str(tmp_path / "optimize" / "table1"),
         ],
         env={**os.environ, "DUALARM_CACHE": "off"},
     )

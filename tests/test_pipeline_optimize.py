@@ -34,6 +34,10 @@ SMALL = [
 ]
 
 
+#: --out is the run folder itself; these tests keep one sub-folder per experiment.
+FOLDER = {"table1.yaml": "table1", "table2.yaml": "table2", "optimize.yaml": "optimize"}
+
+
 def invoke(config: str, out: Path, *extra: str):
     return runner.invoke(
         app,
@@ -42,7 +46,7 @@ def invoke(config: str, out: Path, *extra: str):
             "--config",
             str(ROOT / "experiments" / config),
             "--out",
-            str(out),
+            str(out / FOLDER[config]),
             *SMALL,
             *extra,
         ],

@@ -87,12 +87,12 @@ def test_a_good_plugin_gets_a_table_row_and_a_curve(tmp_path):
     assert res.exit_code == 0, res.output
     import pandas as pd
 
-    trials = pd.read_csv(tmp_path / "optimize" / "trials.csv")
+    trials = pd.read_csv(tmp_path / "trials.csv")
     assert list(trials["run"]) == ["plugins_bad:good"] * 2
     assert trials["evaluations"].tolist() == [200, 200]  # counted by the runner
-    history = pd.read_csv(tmp_path / "optimize" / "history.csv")
+    history = pd.read_csv(tmp_path / "history.csv")
     assert set(history["run"]) == {"plugins_bad:good"} and len(history) == 2 * 4
-    assert (tmp_path / "optimize" / "figure_fitness.png").is_file()
+    assert (tmp_path / "figure_fitness.png").is_file()
 
 
 def test_register_by_name_and_entry_point_style_resolution():

@@ -359,10 +359,15 @@ def write_outputs(run, res: OptimizeResult) -> None:
     run.write_json("summary.json", res.summary)
 
 
+def default_out(cfg: OptimizeStageConfig) -> Path:
+    """``results/optimize/<experiment.name>``: where a run goes without ``--out``."""
+    return Path("results") / "optimize" / cfg.experiment.name
+
+
 def run_from_cli(
     config_path: Path,
     overrides: list[str],
-    out: Path,
+    out: Path | None,
     quiet: bool,
     algorithm: str | None = None,
     scheme: int | None = None,
@@ -372,16 +377,22 @@ def run_from_cli(
     scheduler: str | None = None,
     cache: bool = True,
 ) -> dict:
-    """Loads the config, runs the experiment, writes ``<out>/<experiment.name>`` atomically.
+    """Loads the config, runs the experiment, writes ``out`` atomically.
+
+    ``out=None``: ``results/optimize/<experiment.name>`` (one folder per experiment, so
+    Tables 1 and 2 and the default experiment never overwrite each other).
 
     ``scheduler`` (``tcp://HOST:PORT``) runs the trials on a Dask cluster instead of
     ``experiment.jobs`` local processes; ``cache=False`` neither reuses nor stores
     finished trials (:mod:`dualarm_cli.cache`).
     """
+    from dualarm_cli.io import check_output_dir
+
     extra = _cli_overrides(algorithm, scheme, trials, seed, jobs)
     cfg = load_config(OptimizeStageConfig, config_path, [*overrides, *extra])
+    out_dir = check_output_dir(out if out is not None else default_out(cfg))
     with progress_bar(f"optimize: {cfg.experiment.name}", n_tasks(cfg), quiet) as advance:
         res = compute_optimize(cfg, advance, ResultCache.from_env(cache), scheduler)
-    with open_run(out / cfg.experiment.name, "optimize", cfg, cfg.seed) as run:
+    with open_run(out_dir, "optimize", cfg, cfg.seed) as run:
         write_outputs(run, res)
     return res.summary

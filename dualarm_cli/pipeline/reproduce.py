@@ -20,6 +20,7 @@ from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from dualarm_cli.config.base import read_yaml
 from dualarm_cli.errors import ConfigError
+from dualarm_cli.io import invocation
 
 log = logging.getLogger(__name__)
 
@@ -35,8 +36,8 @@ class Step(NamedTuple):
 
 STEPS = (
     Step("plan", "plan", "plan.yaml", "plan"),
-    Step("table1", "optimize", "table1.yaml", "optimize"),
-    Step("table2", "optimize", "table2.yaml", "optimize"),
+    Step("table1", "optimize", "table1.yaml", "optimize/table1"),
+    Step("table2", "optimize", "table2.yaml", "optimize/table2"),
     Step("control", "control", "control.yaml", "control"),
     Step("transport", "transport", "transport.yaml", "transport"),
 )
@@ -115,12 +116,11 @@ def reproduce(
         for step in steps:
             progress.update(task, description=f"reproduce: {step.name}")
             start = time.perf_counter()
-            _stage_runner(step.stage)(
-                experiments / step.experiment,
-                overrides.get(step.name, []),
-                results / step.out,
-                True,
-            )
+            step_overrides = overrides.get(step.name, [])
+            with invocation(experiments / step.experiment, step_overrides, profile):
+                _stage_runner(step.stage)(
+                    experiments / step.experiment, step_overrides, results / step.out, True
+                )
             done[f"{step.name}_wall_s"] = round(time.perf_counter() - start, 2)
             log.info("%s done in %.1f s", step.name, done[f"{step.name}_wall_s"])
             progress.advance(task)

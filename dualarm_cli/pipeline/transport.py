@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from dualarm_cli.cache import ResultCache
 from dualarm_cli.config.base import load_config
 from dualarm_cli.config.plan import PlanStageConfig
 from dualarm_cli.config.transport import TransportStageConfig
@@ -94,10 +95,12 @@ def read_intervals(path: str, n: int) -> np.ndarray:
     return x
 
 
-def master_timing(cfg: TransportStageConfig, waypoints: np.ndarray) -> MasterTiming:
+def master_timing(
+    cfg: TransportStageConfig, waypoints: np.ndarray, cache: ResultCache | None = None
+) -> MasterTiming:
     """Reads the intervals, or optimizes them on the spot (seed ``cfg.seed``, the best of
     ``motion.optimize_trials`` trials, seeded as ``optimize`` seeds them)."""
-    from dualarm_cli.pipeline.trials import TrialTask, run_trial, trial_seeds
+    from dualarm_cli.pipeline.trials import TrialTask, run_trials, trial_seeds
 
     fitness = make_fitness(waypoints, cfg.trajectory.to_settings())
     if cfg.motion.intervals_csv is not None:
@@ -108,20 +111,19 @@ def master_timing(cfg: TransportStageConfig, waypoints: np.ndarray) -> MasterTim
         seeds = trial_seeds(cfg.seed, n)
         settings, fit = o.algorithm_settings(), cfg.trajectory.to_settings()
         bounds, budget = tuple(o.interval_bounds_s), o.evaluation_budget
-        outs = [
-            run_trial(
-                TrialTask(
-                    "transport", t, o.algorithm, settings, fit, waypoints, seeds[t], bounds, budget
-                )
+        tasks = [
+            TrialTask(
+                "transport", t, o.algorithm, settings, fit, waypoints, seeds[t], bounds, budget
             )
             for t in range(n)
         ]
+        outs = run_trials(tasks, cache=cache)
         best = min(outs, key=lambda out: out.parts.total)
         x = best.feasible.intervals
         how = f" (scheme {o.scheme}, newton {o.newton_mode})" if o.algorithm == "improved" else ""
         source = (
             f"optimized on the spot: {o.algorithm}{how}, seed {cfg.seed}, best of {n} "
-            f"trial(s): test {best.trial + 1}, {sum(r.result.wall_time_s for r in outs):.1f} s"
+            f"trial(s): test {best.trial + 1}"
         )
     scaled = x * cfg.motion.time_scale
     peaks = fitness.peaks(scaled, joints="all")
@@ -169,7 +171,7 @@ def master_from_csv(cfg: TransportStageConfig, dual: DualArm) -> MasterTiming:
     )
 
 
-def prepare(cfg: TransportStageConfig) -> TransportSetup:
+def prepare(cfg: TransportStageConfig, cache: ResultCache | None = None) -> TransportSetup:
     """Plans the master waypoints, fixes their timing, and builds both arms' reference."""
     from dualarm_cli.pipeline.plan import compute_plan
 
@@ -180,7 +182,7 @@ def prepare(cfg: TransportStageConfig) -> TransportSetup:
         q_waypoints = compute_plan(
             PlanStageConfig(robot=cfg.robot, planner=cfg.planner), dual
         ).waypoints.q_left
-        timing = master_timing(cfg, q_waypoints)
+        timing = master_timing(cfg, q_waypoints, cache)
     sim, p = cfg.simulation, cfg.planner
     dt = sim.substeps * sim.timestep_s
     ref = dual_reference(
@@ -205,11 +207,13 @@ def prepare(cfg: TransportStageConfig) -> TransportSetup:
     return TransportSetup(cfg, dual, timing, ref, joint_ref, bounds, settings)
 
 
-def compute_transport(cfg: TransportStageConfig, progress=None) -> TransportResult:
-    """The reference, then every run (no I/O)."""
+def compute_transport(
+    cfg: TransportStageConfig, progress=None, cache: ResultCache | None = None
+) -> TransportResult:
+    """The reference, then every run (no I/O); ``cache`` serves on-the-spot optimization."""
     advance = progress or (lambda: None)
     controllers.resolve_controllers(cfg.runs)  # a bad plug-in fails before the reference
-    setup = prepare(cfg)
+    setup = prepare(cfg, cache)
     plugins = [run for run in cfg.runs if not run.is_builtin]
     if plugins:  # probed (torque shape) on the run's own scene before any simulation
         scene = scene_for(cfg, setup.joint_ref["left"].q[0], setup.joint_ref["right"].q[0])
@@ -304,11 +308,14 @@ def write_outputs(run_dir, res: TransportResult) -> dict:
     return summary
 
 
-def run_from_cli(config_path: Path, overrides: list[str], out: Path, quiet: bool) -> dict:
-    """Loads the config, runs the lift, writes ``results/transport`` atomically."""
+def run_from_cli(
+    config_path: Path, overrides: list[str], out: Path, quiet: bool, cache: bool = True
+) -> dict:
+    """Loads the config, runs the lift, writes ``out`` atomically (``cache=False``: trials
+    optimized on the spot are neither reused nor stored)."""
     cfg = load_config(TransportStageConfig, config_path, overrides)
     with progress_bar("transport: reference and runs", len(cfg.runs) + 1, quiet) as advance:
-        res = compute_transport(cfg, advance)
+        res = compute_transport(cfg, advance, ResultCache.from_env(cache))
     with open_run(out, "transport", cfg, cfg.seed) as run_dir:
         summary = write_outputs(run_dir, res)
         failed = [o for o in res.outcomes.values() if o.run.required and not o.completed]
