@@ -86,7 +86,8 @@ def run_guarded(fn: Callable[[], dict | None], quiet: bool) -> None:
     if summary and not quiet:
         from dualarm_cli.report.console import print_summary
 
-        print_summary(out_console, summary)
+        summary = dict(summary)
+        print_summary(out_console, summary, summary.pop("_written", []))
 
 
 def _interrupted_line() -> str:
@@ -129,8 +130,9 @@ def _stage(run: Callable[..., dict], stage: str, config: Path | None, set_, *arg
     from dualarm_cli.io import invocation
 
     path = _config_path(config, stage)
-    with invocation(path, list(set_ or [])):
-        return run(path, list(set_ or []), *args, **kwargs)
+    with invocation(path, list(set_ or [])) as written:
+        summary = run(path, list(set_ or []), *args, **kwargs)
+    return {**(summary or {}), "_written": list(written)}
 
 
 @app.command()

@@ -56,16 +56,28 @@ _INVOCATION: contextvars.ContextVar[dict[str, Any] | None] = contextvars.Context
 )
 
 
+_PUBLISHED: contextvars.ContextVar[list[str] | None] = contextvars.ContextVar(
+    "dualarm_published", default=None
+)
+
+
 @contextmanager
 def invocation(experiment: Path | str, overrides: list[str], profile: str | None = None):
-    """Records, for the runs published inside, which experiment and overrides made them."""
+    """Records, for the runs published inside, which experiment and overrides made them.
+
+    Yields:
+        The list of folders published inside (filled as runs publish).
+    """
+    published: list[str] = []
     token = _INVOCATION.set(
         {"experiment": _display(Path(experiment)), "overrides": list(overrides), "profile": profile}
     )
+    token_p = _PUBLISHED.set(published)
     try:
-        yield
+        yield published
     finally:
         _INVOCATION.reset(token)
+        _PUBLISHED.reset(token_p)
 
 
 def _display(path: Path) -> str:
@@ -335,6 +347,9 @@ class RunWriter:
         if old.exists():
             shutil.rmtree(old)
         log.info("wrote %s", dest)
+        published = _PUBLISHED.get()
+        if published is not None:
+            published.append(str(dest))
         return dest
 
     def discard(self) -> None:

@@ -21,6 +21,7 @@ from dualarm_cli.cache import ResultCache
 from dualarm_cli.config.base import load_config
 from dualarm_cli.config.optimize import OptimizeStageConfig, RunSpec
 from dualarm_cli.config.plan import PlanStageConfig
+from dualarm_cli.errors import DualarmError
 from dualarm_cli.io import open_run
 from dualarm_cli.optimize.toppra_bound import ToppraBound, time_optimal_duration
 from dualarm_cli.pipeline.trials import TrialOutcome, TrialTask, run_trials, trial_seeds
@@ -61,6 +62,13 @@ def _runs(cfg: OptimizeStageConfig) -> list[RunSpec]:
     o = cfg.optimizer
     label = o.algorithm + (f" scheme {o.scheme}" if o.algorithm == "improved" else "")
     return [RunSpec.model_construct(label=label), *cfg.experiment.extra_runs]
+
+
+def _deterministic_name(name: str) -> bool:
+    try:
+        return is_deterministic(name)
+    except DualarmError:  # a result named by a plugin that is no longer importable
+        return False
 
 
 def is_deterministic(algorithm: str) -> bool:
@@ -237,6 +245,14 @@ def summarize(
             k: float(g["time_s"].median()) for k, g in trials.groupby("run", sort=False)
         },
     }
+    # a method that draws no random numbers ran once, whatever experiment.trials says
+    out["deterministic_runs"] = sorted(
+        {
+            o.label
+            for o in outcomes
+            if o.label not in REFERENCES.values() and _deterministic_name(o.result.algorithm)
+        }
+    )
     for algorithm, label in REFERENCES.items():
         ref = [o for o in outcomes if o.label == label]
         if ref:

@@ -1,0 +1,243 @@
+"""Does the paper hold? One row per claim, computed from a results folder.
+
+Each claim of the paper that the project checks — Table 1's median best fitness per
+algorithm and its ordering, Table 2's median per scheme and "scheme 2 is the best",
+Figure 8's "PD errors are far larger", every transport error bound per arm, the 10 kg
+lift and the simulation speed — becomes a :class:`Verdict`: the paper's value (from
+:mod:`dualarm_cli.paper`), ours (from the run's tables and summaries), whether it holds
+(``yes``, ``partly``, ``no``, or ``—`` when the stage was not run) and the docs section
+that explains a difference. ``REPORT.md``'s first table, the README's "Paper versus
+project" table and the stages' console lines are all this one list.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any, NamedTuple
+
+import pandas as pd
+
+from dualarm_cli import paper
+
+MISSING = "—"
+#: A median within this factor of the paper's (lower is better) holds; within PARTLY, partly.
+WITHIN, PARTLY = 1.10, 1.25
+#: "Far larger": the baseline's max |e1| at least this many times the proposed law's.
+FAR = 2.0
+
+
+class Verdict(NamedTuple):
+    """One claim: what the paper says, what we got, whether it holds, where it is explained."""
+
+    claim: str
+    paper: str
+    ours: str
+    holds: str
+    docs: str
+
+
+def _fmt(x: Any, digits: int = 4) -> str:
+    if x is None or (isinstance(x, float) and x != x):
+        return MISSING
+    return f"{x:.{digits}g}" if isinstance(x, float | int) else str(x)
+
+
+def _json(path: Path) -> dict[str, Any] | None:
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return None
+    return doc if isinstance(doc, dict) else None
+
+
+def _csv(path: Path) -> pd.DataFrame | None:
+    try:
+        return pd.read_csv(path)
+    except (OSError, ValueError, pd.errors.ParserError):
+        return None
+
+
+def _level(ours: float, target: float) -> str:
+    """``yes`` when ours is at or below the paper's level (within WITHIN), lower is better."""
+    if ours != ours:
+        return MISSING
+    if ours <= target * WITHIN:
+        return "yes"
+    return "partly" if ours <= target * PARTLY else "no"
+
+
+def fitness_rows(root: Path, table: str) -> list[Verdict]:
+    """Median best fitness per paper run of Table 1 or 2, and the paper's ordering claim."""
+    runs = paper.TABLE1_RUNS if table == "table1" else paper.TABLE2_RUNS
+    label = "Table 1" if table == "table1" else "Table 2"
+    df = _csv(root / "optimize" / table / f"{table}.csv")
+    docs = "docs/optimize.md"
+    med = df.groupby("run")["best_fitness"].median() if df is not None else pd.Series(dtype=float)
+    rows = []
+    for run in runs:
+        target = paper.TABLES[run].median_best
+        ours = float(med.get(run, float("nan")))
+        best_alt = [
+            (r, float(v)) for r, v in med.items() if r.startswith(f"{run} (") and "(ref" not in r
+        ]
+        alt = "; " + ", ".join(f"{r}: {_fmt(v)}" for r, v in best_alt) if best_alt else ""
+        rows.append(
+            Verdict(
+                f"{label}: median best fitness, {run} (eq 12 as printed)",
+                _fmt(target),
+                _fmt(ours) + alt,
+                _level(ours, target),
+                docs,
+            )
+        )
+    if table == "table1" and df is not None and set(runs) <= set(df["run"]):
+        tests = df.pivot_table(index="test", columns="run", values="best_fitness")
+        order = bool(((tests["improved"] < tests["ESGA"]) & (tests["ESGA"] < tests["SGA"])).all())
+        rows.append(
+            Verdict(
+                "Table 1: improved < ESGA < SGA in every test",
+                "yes",
+                "yes" if order else "no",
+                "yes" if order else "no",
+                docs,
+            )
+        )
+    if table == "table2" and df is not None and set(runs) <= set(df["run"]):
+        best = min(runs, key=lambda r: float(med[r]))
+        rows.append(
+            Verdict(
+                "Table 2: scheme 2 has the best median",
+                "scheme 2",
+                best,
+                "yes" if best == "scheme 2" else "no",
+                docs,
+            )
+        )
+    if df is None:
+        rows = [r._replace(ours=MISSING, holds=MISSING) for r in rows]
+    return rows
+
+
+def control_rows(root: Path) -> list[Verdict]:
+    """Figure 8: PD errors 'far larger' than the proposed law's (named runs)."""
+    s = _json(root / "control" / "summary.json")
+    docs = "docs/control.md"
+    if not s or "runs" not in s:
+        return [
+            Verdict(
+                "Figure 8: PD errors far larger than the proposed law's",
+                "yes",
+                MISSING,
+                MISSING,
+                docs,
+            )
+        ]
+    base, prop = s.get("baseline_run", "pd"), s.get("proposed_run", "blf")
+    runs = s["runs"]
+    e_base = runs.get(base, {}).get("max_abs_e1_rad", float("nan"))
+    e_prop = runs.get(prop, {}).get("max_abs_e1_rad", float("nan"))
+    ratio = e_base / e_prop if e_prop else float("nan")
+    holds = "yes" if ratio >= FAR else ("partly" if ratio > 1 else "no")
+    return [
+        Verdict(
+            f"Figure 8: PD ({base}) errors far larger than the proposed law's ({prop})",
+            "yes",
+            f"max |e1| {_fmt(e_base, 3)} vs {_fmt(e_prop, 3)} rad ({_fmt(ratio, 2)}×)",
+            holds if ratio == ratio else MISSING,
+            docs,
+        )
+    ]
+
+
+def transport_rows(root: Path) -> list[Verdict]:
+    """Each error bound of §6 per arm of the proposed run, and the 10 kg lift."""
+    claims = _csv(root / "transport" / "claims.csv")
+    s = _json(root / "transport" / "summary.json") or {}
+    docs = "docs/transport.md"
+    prop = s.get("proposed_run", "blf")
+    t = paper.TRANSPORT
+    bounds = [
+        ("max_abs_e1_rad", "max |e1|", f"< {t.max_position_error_rad:g} rad"),
+        ("max_abs_e2_rad_s", "max |e2|", f"≤ {t.max_velocity_error_rad_s:g} rad/s"),
+        ("mean_abs_e2_rad_s", "mean |e2|", f"< {t.mean_velocity_error_rad_s:g} rad/s"),
+    ]
+    rows = []
+    for arm in ("left", "right"):
+        for key, name, bound in bounds:
+            hit = None
+            if claims is not None:
+                sel = claims[(claims["run"] == prop) & (claims["arm"] == arm)]
+                sel = sel[sel["quantity"] == key]
+                hit = sel.iloc[0] if len(sel) else None
+            ours = _fmt(float(hit["ours"]), 3) if hit is not None else MISSING
+            met = str(hit["met"]).lower() == "true" if hit is not None else None
+            rows.append(
+                Verdict(
+                    f"10 kg lift, {arm} arm ({prop}): {name}",
+                    bound,
+                    ours,
+                    MISSING if met is None else ("yes" if met else "no"),
+                    docs,
+                )
+            )
+    rise, tilt = s.get("proposed_box_height_change_m"), s.get("proposed_box_max_tilt_deg")
+    ok = s.get("proposed_lift_within_target"), s.get("proposed_tilt_within_target")
+    lift = paper.LIFT_DISPLACEMENT_M[2]
+    rows.append(
+        Verdict(
+            f"10 kg box lifted {lift:g} m by both arms ({prop})",
+            f"{lift:g} m",
+            MISSING if rise is None else f"{_fmt(rise, 4)} m, tilt {_fmt(tilt, 2)}°",
+            MISSING if rise is None else ("yes" if all(ok) else "no"),
+            docs,
+        )
+    )
+    return rows
+
+
+def speed_rows(root: Path) -> list[Verdict]:
+    """Simulation speed against the paper's Gazebo, as a coarse bucket (timings vary)."""
+    timings = _json(root / "transport" / "timings.json") or {}
+    runs = (timings.get("summary.json") or {}).get("runs") or {}
+    factors = [v.get("real_time_factor") for v in runs.values() if isinstance(v, dict)]
+    factors = [f for f in factors if isinstance(f, int | float)]
+    lo, hi = paper.GAZEBO_REAL_TIME_FACTOR
+    if not factors:
+        ours, holds = MISSING, MISSING
+    else:
+        slowest = min(factors)
+        bucket = max((b for b in (1, 3, 10, 30, 100) if slowest >= b), default=None)
+        ours = f"> {bucket}× real time (slowest run)" if bucket else "below real time"
+        holds = "yes (faster)" if slowest >= hi else "no"
+    return [
+        Verdict(
+            "simulation of the dual-arm lift, speed",
+            f"Gazebo {lo:g}–{hi:g}× real time",
+            ours,
+            holds,
+            "docs/transport.md",
+        )
+    ]
+
+
+def verdicts(root: Path) -> list[Verdict]:
+    """Every claim's row for the results folder ``root``."""
+    root = Path(root)
+    return [
+        *fitness_rows(root, "table1"),
+        *fitness_rows(root, "table2"),
+        *control_rows(root),
+        *transport_rows(root),
+        *speed_rows(root),
+    ]
+
+
+def markdown(rows: list[Verdict], docs_prefix: str = "") -> str:
+    """The verdict table as Markdown; ``docs_prefix`` makes the links relative to a file."""
+    lines = ["| claim | paper | ours | holds | why |", "|---|---|---|---|---|"]
+    for r in rows:
+        link = f"[{r.docs}]({docs_prefix}{r.docs})" if r.docs else ""
+        cells = [c.replace("|", "\\|") for c in (r.claim, r.paper, r.ours)]
+        lines.append(f"| {cells[0]} | {cells[1]} | {cells[2]} | **{r.holds}** | {link} |")
+    return "\n".join(lines) + "\n"
