@@ -11,12 +11,14 @@ Vmax and ``|a|`` exceeds Amax. Joints whose waypoints do not move (span below
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import NamedTuple
 
 import numpy as np
 
 from dualarm_cli.config.optimize import TrajectoryConfig
 from dualarm_cli.errors import DualarmError
+from dualarm_cli.trajectory import kernel
 from dualarm_cli.trajectory.bspline import (
     GAUSS_NODES,
     GAUSS_WEIGHTS,
@@ -81,7 +83,24 @@ class TrajectoryFitness:
         return fit(intervals, self.waypoints[:, self.moving])
 
     def parts(self, intervals: np.ndarray) -> FitnessParts:
-        """All parts of eq (9); a 1-D input gives floats, a (B, n) input arrays (B,)."""
+        """All parts of eq (9); a 1-D input gives floats, a (B, n) input arrays (B,).
+
+        Evaluated by the compiled kernel of :mod:`.kernel`, or by :meth:`parts_reference`
+        when ``DUALARM_KERNEL=numpy`` or numba is not installed; the two agree to 1e-12.
+        """
+        x = np.asarray(intervals, float)
+        out = kernel.parts(self, x)
+        if out is None:
+            return self.parts_reference(x)
+        return FitnessParts(*out[:, 0].tolist()) if x.ndim == 1 else FitnessParts(*out)
+
+    @cached_property
+    def kernel_inputs(self) -> kernel.KernelInputs:
+        """Moving joints' waypoints and basis tables laid out for the compiled kernel."""
+        return kernel.inputs(self.waypoints[:, self.moving], self._basis, self.cfg)
+
+    def parts_reference(self, intervals: np.ndarray) -> FitnessParts:
+        """:meth:`parts` in NumPy (batched spline solve, then sampling): the reference."""
         x = np.asarray(intervals, float)
         single = x.ndim == 1
         sp = self.splines(x)

@@ -1,0 +1,406 @@
+"""Compiled evaluation of the eq (9) fitness, one loop per individual (paper §3.1, issue 13).
+
+The arithmetic of :mod:`.bspline` and :mod:`.fitness` (the NumPy reference), fused into one
+compiled pass per interval vector: assemble the SPD block-tridiagonal knot system
+(half-bandwidth 3), factor it by banded Cholesky ``A = Uᵀ U`` in the order of LAPACK
+``pbtf2`` (scale the row by ``1/u_jj``, rank-1 update of the trailing band), solve for the
+knot velocities and accelerations of every moving joint (``tbsv`` order), then sample v
+and a at the K fixed fractions of every piece and jerk at the 3 Gauss–Legendre nodes, and
+form ``f = w1 t_f² + w2 S2 + n Pv + m Pa`` of eq (9). Nothing outlives an individual but a
+few scratch arrays, so the cost is the ≈ 25 k floating-point operations of one evaluation,
+not NumPy temporaries. No fastmath: the results differ from the reference only by the
+rounding of BLAS/LAPACK's own summation order (≈ 1e-14 relative, tested to 1e-12).
+
+Numba is imported here and nowhere else, on the first evaluation. The machine code is
+cached on disk beside this file (``cache=True``); where no cache folder can be written the
+kernel is compiled in memory at each start instead. ``DUALARM_KERNEL=numpy`` (or numba not
+installed) selects the NumPy reference.
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+from functools import cache
+from typing import NamedTuple
+
+import numpy as np
+
+from dualarm_cli.errors import DualarmError
+from dualarm_cli.trajectory.bspline import GAUSS_WEIGHTS, K1
+
+#: Environment variable choosing the fitness backend: ``numba`` (default) or ``numpy``.
+ENV = "DUALARM_KERNEL"
+BACKENDS = ("numba", "numpy")
+
+
+def requested_backend() -> str:
+    """The backend named by :data:`ENV` (default ``numba``).
+
+    Raises:
+        DualarmError: if the variable names no backend.
+    """
+    name = os.environ.get(ENV, "numba").strip().lower() or "numba"
+    if name not in BACKENDS:
+        raise DualarmError(f"{ENV}={name!r} is not a fitness backend; backends are: numba, numpy")
+    return name
+
+
+# The functions below are plain Python written for numba (they run uncompiled too, slowly);
+# :func:`compiled` compiles them. Band storage is LAPACK's upper: ab[3 + i − j, j] = A[i, j].
+
+
+def _block_sum(a, lo, n):  # pragma: no cover
+    """Σ a[lo : lo + n] for n ≤ 128 in NumPy's order (8 running sums, then the rest)."""
+    if n < 8:
+        res = 0.0
+        for i in range(lo, lo + n):
+            res += a[i]
+        return res
+    r0, r1, r2, r3 = a[lo], a[lo + 1], a[lo + 2], a[lo + 3]
+    r4, r5, r6, r7 = a[lo + 4], a[lo + 5], a[lo + 6], a[lo + 7]
+    i = 8
+    while i < n - n % 8:
+        j = lo + i
+        r0, r1, r2, r3 = r0 + a[j], r1 + a[j + 1], r2 + a[j + 2], r3 + a[j + 3]
+        r4, r5, r6, r7 = r4 + a[j + 4], r5 + a[j + 5], r6 + a[j + 6], r7 + a[j + 7]
+        i += 8
+    res = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while i < n:
+        res += a[lo + i]
+        i += 1
+    return res
+
+
+def _pairwise_sum(a, program, stack):  # pragma: no cover
+    """Σ a in NumPy's pairwise order, so t_f equals ``h.sum(axis=1)`` bit for bit.
+
+    ``program`` (from :func:`sum_program`) is the postfix form of NumPy's split tree:
+    rows ``(lo, n)`` push the block sum of ``a[lo : lo + n]``, rows ``(−1, 0)`` replace the
+    two top values by their sum (numba caches no recursive function, hence no recursion).
+    """
+    top = 0
+    for p in range(program.shape[0]):
+        if program[p, 0] >= 0:
+            stack[top] = _block_sum(a, program[p, 0], program[p, 1])
+            top += 1
+        else:
+            top -= 1
+            stack[top - 1] = stack[top - 1] + stack[top]
+    return stack[0]
+
+
+def sum_program(n: int) -> np.ndarray:
+    """Postfix program (rows ``(lo, n)`` or ``(−1, 0)``) of NumPy's pairwise sum of n values."""
+
+    def walk(lo: int, m: int) -> list[tuple[int, int]]:
+        if m <= 128:  # NumPy's PW_BLOCKSIZE
+            return [(lo, m)]
+        m2 = m // 2
+        m2 -= m2 % 8
+        return [*walk(lo, m2), *walk(lo + m2, m - m2), (-1, 0)]
+
+    return np.array(walk(0, n), np.int64).reshape(-1, 2)
+
+
+def _assemble(hb, q, K1, inv_h, ab, y):  # pragma: no cover
+    """Band (4, N) and right-hand sides (N, J) of the knot system, as :func:`.bspline.assemble`.
+
+    Knot i + 1 (unknowns 2i, 2i + 1: v, a) gets piece i's right-knot entries and piece
+    i + 1's left-knot ones; piece i couples knots i and i + 1. ``inv_h[k − 1]`` = h^−k.
+    """
+    n = hb.shape[0]
+    J = q.shape[1]
+    # K1 by Hermite coordinate: 2, 4 left knot (v, a); 3, 5 right knot (v, a); 0 value.
+    k33, k35, k55 = K1[3, 3], K1[3, 5], K1[5, 5]
+    k22, k24, k44 = K1[2, 2], K1[2, 4], K1[4, 4]
+    k23, k25, k43, k45 = K1[2, 3], K1[2, 5], K1[4, 3], K1[4, 5]
+    k30, k20, k50, k40 = K1[3, 0], K1[2, 0], K1[5, 0], K1[4, 0]
+    for i in range(n):
+        inv_h[0, i] = 1.0 / hb[i]
+        inv_h[1, i] = inv_h[0, i] * inv_h[0, i]
+        inv_h[2, i] = inv_h[1, i] * inv_h[0, i]
+        inv_h[3, i] = inv_h[2, i] * inv_h[0, i]
+    for i in range(n - 1):
+        r, c = 2 * i, 2 * i + 1
+        ab[3, r] = k33 * inv_h[2, i] + k22 * inv_h[2, i + 1]
+        ab[2, c] = k35 * inv_h[1, i] + k24 * inv_h[1, i + 1]
+        ab[3, c] = k55 * inv_h[0, i] + k44 * inv_h[0, i + 1]
+        if i > 0:
+            ab[1, r] = k23 * inv_h[2, i]
+            ab[0, c] = k25 * inv_h[1, i]
+            ab[2, r] = k43 * inv_h[1, i]
+            ab[1, c] = k45 * inv_h[0, i]
+        else:
+            ab[1, r] = ab[2, r] = ab[0, c] = ab[1, c] = 0.0
+        ab[0, r] = 0.0  # knots i − 1 and i + 1 share no piece
+        for j in range(J):
+            d0 = q[i, j] - q[i + 1, j]
+            d1 = q[i + 1, j] - q[i + 2, j]
+            y[r, j] = -(k30 * inv_h[3, i] * d0 + k20 * inv_h[3, i + 1] * d1)
+            y[c, j] = -(k50 * inv_h[2, i] * d0 + k40 * inv_h[2, i + 1] * d1)
+
+
+def _cholesky(ab):  # pragma: no cover
+    """In-place upper banded Cholesky (LAPACK pbtf2 order); False if not positive definite."""
+    N = ab.shape[1]
+    for jj in range(N):
+        ajj = ab[3, jj]
+        if not ajj > 0.0:
+            return False
+        ajj = np.sqrt(ajj)
+        ab[3, jj] = ajj
+        kn = min(3, N - 1 - jj)
+        rinv = 1.0 / ajj
+        for t in range(1, kn + 1):
+            ab[3 - t, jj + t] *= rinv
+        for t in range(1, kn + 1):
+            ut = ab[3 - t, jj + t]
+            for s in range(t, kn + 1):
+                ab[3 + t - s, jj + s] -= ab[3 - s, jj + s] * ut
+    return True
+
+
+def _solve(ab, y):  # pragma: no cover
+    """``Uᵀ U x = y`` in place for every column of y (N, J), in LAPACK tbsv order.
+
+    The columns are independent chains, interleaved so that their latencies overlap.
+    """
+    N, J = y.shape
+    for jj in range(N):
+        for j in range(J):
+            acc = y[jj, j]
+            for ii in range(max(0, jj - 3), jj):
+                acc -= ab[3 + ii - jj, jj] * y[ii, j]
+            y[jj, j] = acc / ab[3, jj]
+    for jj in range(N - 1, -1, -1):
+        for j in range(J):
+            y[jj, j] = y[jj, j] / ab[3, jj]
+            acc = y[jj, j]
+            for ii in range(jj - 1, max(0, jj - 3) - 1, -1):
+                y[ii, j] -= acc * ab[3 + ii - jj, jj]
+
+
+def _sample_penalty(C, basis, limit, acc):  # pragma: no cover
+    """``acc[r] = Σ_k max(|x_rk| − limit, 0)²`` with ``x_rk = Σ_m C[m, r] basis[m, k]``.
+
+    One accumulator per column r leaves no reduction order to keep, so the loop over r
+    vectorizes without fastmath. C (6, R), basis (6, K), acc (R,).
+    """
+    acc[:] = 0.0
+    for k in range(basis.shape[1]):
+        b0, b1, b2 = basis[0, k], basis[1, k], basis[2, k]
+        b3, b4, b5 = basis[3, k], basis[4, k], basis[5, k]
+        for r in range(C.shape[1]):
+            # Left to right, as the reference's product with the basis.
+            x = C[0, r] * b0 + C[1, r] * b1 + C[2, r] * b2
+            x = x + C[3, r] * b3 + C[4, r] * b4 + C[5, r] * b5
+            e = max(abs(x) - limit, 0.0)
+            acc[r] += e * e
+
+
+def _scale_columns(C, factor):  # pragma: no cover
+    """``C[m, r] *= factor[r]``: one more 1/h, i.e. one derivative order up."""
+    for m in range(6):
+        for r in range(C.shape[1]):
+            C[m, r] *= factor[r]
+
+
+def _fitness_rows(h, q, tables, scalars, program, out):  # pragma: no cover
+    """Eq (9) and its parts for every row of ``h``.
+
+    Args:
+        h: Intervals [s], (B, n), n ≥ 2.
+        q: Waypoints of the moving joints [rad], (n + 1, J).
+        tables: ``[K1 | bv | ba | bj]``, (6, 6 + 2K + 3): unit-piece jerk stiffness, first
+            and second derivative of the Hermite basis at the K fractions, third at the
+            Gauss nodes.
+        scalars: ``(Vmax, Amax, w1, w2, n, m, g0, g1, g2)``: limits, weights of eq (9) and
+            the Gauss weights on [0, 1].
+        program: :func:`sum_program` of n, for t_f.
+        out: Result (5, B): f, t_f, S2, Pv, Pa; NaN for a row with an interval that is
+            not a finite number > 0 or whose system is not positive definite.
+
+    Returns:
+        The number of such rows.
+    """
+    B, n = h.shape
+    J = q.shape[1]
+    K = (tables.shape[1] - 9) // 2
+    Kmat = tables[:, :6]
+    bv, ba, bj = tables[:, 6 : 6 + K], tables[:, 6 + K : 6 + 2 * K], tables[:, 6 + 2 * K :]
+    vmax, amax = scalars[0], scalars[1]
+    N, R = 2 * (n - 1), n * J
+    inv_h = np.empty((4, n))
+    ab = np.empty((4, N))
+    y = np.empty((N, J))
+    C = np.empty((6, R))
+    inv_r = np.empty(R)
+    acc_v = np.empty(R)
+    acc_a = np.empty(R)
+    jr = np.empty(R)
+    stack = np.empty(program.shape[0] + 1)
+    failed = 0
+    for b in range(B):
+        hb = h[b]
+        ok = True
+        for i in range(n):
+            ok = ok and 0.0 < hb[i] < np.inf
+        if ok:
+            _assemble(hb, q, Kmat, inv_h, ab, y)
+            ok = _cholesky(ab)
+        if not ok:
+            out[:, b] = np.nan
+            failed += 1
+            continue
+        _solve(ab, y)
+        # Hermite coordinates ũ / h of every column r = i·J + j (piece i, joint j), with
+        # ũ = (q_i, q_i+1, h v_i, h v_i+1, h² a_i, h² a_i+1) as in bspline.piece_vectors,
+        # laid out (6, n·J) so that the sampling loops run along the long axis.
+        for i in range(n):
+            hi, inv = hb[i], inv_h[0, i]
+            hh = hi * hi
+            for j in range(J):
+                r = i * J + j
+                v0 = y[2 * i - 2, j] if i > 0 else 0.0
+                a0 = y[2 * i - 1, j] if i > 0 else 0.0
+                v1 = y[2 * i, j] if i < n - 1 else 0.0
+                a1 = y[2 * i + 1, j] if i < n - 1 else 0.0
+                C[0, r], C[1, r] = q[i, j] * inv, q[i + 1, j] * inv
+                C[2, r], C[3, r] = hi * v0 * inv, hi * v1 * inv
+                C[4, r], C[5, r] = hh * a0 * inv, hh * a1 * inv
+                inv_r[r] = inv
+        _sample_penalty(C, bv, vmax, acc_v)
+        _scale_columns(C, inv_r)
+        _sample_penalty(C, ba, amax, acc_a)
+        _scale_columns(C, inv_r)
+        jr[:] = 0.0
+        for g in range(3):
+            b0, b1, b2 = bj[0, g], bj[1, g], bj[2, g]
+            b3, b4, b5 = bj[3, g], bj[4, g], bj[5, g]
+            wg = scalars[6 + g]
+            for r in range(R):
+                x = C[0, r] * b0 + C[1, r] * b1 + C[2, r] * b2
+                x = x + C[3, r] * b3 + C[4, r] * b4 + C[5, r] * b5
+                jr[r] += x * x * wg
+        s2 = pv = pa = 0.0
+        for i in range(n):
+            piece = 0.0
+            for j in range(J):
+                piece += jr[i * J + j]
+            s2 += piece * hb[i]
+        for r in range(R):
+            pv += acc_v[r]
+            pa += acc_a[r]
+        t_f = _pairwise_sum(hb, program, stack)
+        total = scalars[2] * (t_f * t_f) + scalars[3] * s2
+        total = total + scalars[4] * pv + scalars[5] * pa
+        out[0, b], out[1, b], out[2, b], out[3, b], out[4, b] = total, t_f, s2, pv, pa
+    return failed
+
+
+_HELPERS = ("_block_sum", "_pairwise_sum", "_assemble", "_cholesky", "_solve", "_sample_penalty")
+
+
+@cache
+def compiled():
+    """The compiled :func:`_fitness_rows`, or ``None`` when numba is not installed.
+
+    Compiled once per process: read from the on-disk cache when present, else compiled
+    (1–2 s on a quiet machine) and written there when the folder is writable.
+    """
+    try:
+        import numba
+    except ImportError:
+        return None
+    try:
+        return _jit_all(numba.njit(cache=True, nogil=True))
+    except RuntimeError as exc:  # numba found no writable cache folder
+        warnings.warn(
+            f"numba cannot cache the fitness kernel ({exc}); compiling it in memory",
+            RuntimeWarning,
+            stacklevel=2,
+        )
+        return _jit_all(numba.njit(cache=False, nogil=True))
+
+
+def _jit_all(jit):
+    """Replaces the helpers by their compiled dispatchers (the kernel calls them by global
+    name, so they must be compiled first) and returns the compiled kernel."""
+    for name in (*_HELPERS, "_scale_columns"):
+        func = globals()[name]
+        globals()[name] = jit(getattr(func, "py_func", func))
+    return jit(_fitness_rows)
+
+
+class KernelInputs(NamedTuple):
+    """Per-fitness arrays of the kernel, C-contiguous float64.
+
+    Attributes:
+        q: Moving joints' waypoints (n + 1, J) [rad].
+        tables: ``[K1 | bv | ba | bj]`` (6, 6 + 2K + 3), see :func:`_fitness_rows`.
+        scalars: Limits, weights and Gauss weights (9,).
+        program: :func:`sum_program` of the number of intervals.
+    """
+
+    q: np.ndarray
+    tables: np.ndarray
+    scalars: np.ndarray
+    program: np.ndarray
+
+
+def inputs(q_moving: np.ndarray, basis: tuple[np.ndarray, ...], cfg) -> KernelInputs:
+    """Kernel inputs from the moving waypoints (n + 1, J), the fitness's basis tables
+    ``(bv, ba, bj)`` and its settings (limits and weights, read by attribute)."""
+    tables = np.ascontiguousarray(np.hstack([K1, *basis]), dtype=float)
+    scalars = np.array(
+        [
+            cfg.max_velocity_rad_s,
+            cfg.max_acceleration_rad_s2,
+            cfg.weight_time,
+            cfg.weight_jerk,
+            cfg.weight_velocity,
+            cfg.weight_acceleration,
+            *GAUSS_WEIGHTS,
+        ],
+        float,
+    )
+    q = np.ascontiguousarray(q_moving, dtype=float)
+    return KernelInputs(q, tables, scalars, sum_program(len(q) - 1))
+
+
+def parts(fit, intervals: np.ndarray) -> np.ndarray | None:
+    """Eq (9) by the compiled kernel: rows ``(f, t_f, S2, Pv, Pa)``, shape (5, B).
+
+    Args:
+        fit: A :class:`~dualarm_cli.trajectory.fitness.TrajectoryFitness`.
+        intervals: (B, n) or (n,) [s].
+
+    Returns:
+        The parts, or ``None`` when the NumPy reference is to be used instead
+        (``DUALARM_KERNEL=numpy``, or numba not installed).
+
+    Raises:
+        DualarmError: on a wrong shape, an interval that is not a finite number > 0, or
+            a knot system that is not positive definite.
+    """
+    if requested_backend() != "numba":
+        return None
+    kernel = compiled()
+    if kernel is None:
+        return None
+    h = np.ascontiguousarray(intervals, dtype=float)
+    if h.ndim == 1:
+        h = h[None]
+    if h.ndim != 2 or h.shape[1] != fit.n_intervals:
+        raise DualarmError(
+            f"need intervals (B, {fit.n_intervals}) or ({fit.n_intervals},), got {h.shape}"
+        )
+    k = fit.kernel_inputs
+    out = np.empty((5, len(h)))
+    if kernel(h, k.q, k.tables, k.scalars, k.program, out):
+        raise DualarmError(
+            "every time interval must be a finite number > 0 s (or the spline system "
+            "is not positive definite)"
+        )
+    return out
