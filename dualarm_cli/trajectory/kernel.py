@@ -141,8 +141,12 @@ def _assemble(hb, q, K1, inv_h, ab, y):  # pragma: no cover
             y[c, j] = -(k50 * inv_h[2, i] * d0 + k40 * inv_h[2, i + 1] * d1)
 
 
-def _cholesky(ab):  # pragma: no cover
-    """In-place upper banded Cholesky (LAPACK pbtf2 order); False if not positive definite."""
+def _cholesky(ab, dinv):  # pragma: no cover
+    """In-place upper banded Cholesky (LAPACK pbtf2 order); False if not positive definite.
+
+    ``dinv`` (N,) receives 1/u_jj, so the solves multiply instead of divide (a division
+    is the slowest link of their dependency chains).
+    """
     N = ab.shape[1]
     for jj in range(N):
         ajj = ab[3, jj]
@@ -152,6 +156,7 @@ def _cholesky(ab):  # pragma: no cover
         ab[3, jj] = ajj
         kn = min(3, N - 1 - jj)
         rinv = 1.0 / ajj
+        dinv[jj] = rinv
         for t in range(1, kn + 1):
             ab[3 - t, jj + t] *= rinv
         for t in range(1, kn + 1):
@@ -161,8 +166,8 @@ def _cholesky(ab):  # pragma: no cover
     return True
 
 
-def _solve(ab, y):  # pragma: no cover
-    """``Uᵀ U x = y`` in place for every column of y (N, J), in LAPACK tbsv order.
+def _solve(ab, dinv, y):  # pragma: no cover
+    """``Uᵀ U x = y`` in place for every column of y (N, J), in LAPACK tbsv's loop order.
 
     The columns are independent chains, interleaved so that their latencies overlap.
     """
@@ -172,11 +177,11 @@ def _solve(ab, y):  # pragma: no cover
             acc = y[jj, j]
             for ii in range(max(0, jj - 3), jj):
                 acc -= ab[3 + ii - jj, jj] * y[ii, j]
-            y[jj, j] = acc / ab[3, jj]
+            y[jj, j] = acc * dinv[jj]
     for jj in range(N - 1, -1, -1):
         for j in range(J):
-            y[jj, j] = y[jj, j] / ab[3, jj]
-            acc = y[jj, j]
+            acc = y[jj, j] * dinv[jj]
+            y[jj, j] = acc
             for ii in range(jj - 1, max(0, jj - 3) - 1, -1):
                 y[ii, j] -= acc * ab[3 + ii - jj, jj]
 
@@ -233,6 +238,7 @@ def _fitness_rows(h, q, tables, scalars, program, out):  # pragma: no cover
     N, R = 2 * (n - 1), n * J
     inv_h = np.empty((4, n))
     ab = np.empty((4, N))
+    dinv = np.empty(N)
     y = np.empty((N, J))
     C = np.empty((6, R))
     inv_r = np.empty(R)
@@ -248,12 +254,12 @@ def _fitness_rows(h, q, tables, scalars, program, out):  # pragma: no cover
             ok = ok and 0.0 < hb[i] < np.inf
         if ok:
             _assemble(hb, q, Kmat, inv_h, ab, y)
-            ok = _cholesky(ab)
+            ok = _cholesky(ab, dinv)
         if not ok:
             out[:, b] = np.nan
             failed += 1
             continue
-        _solve(ab, y)
+        _solve(ab, dinv, y)
         # Hermite coordinates ũ / h of every column r = i·J + j (piece i, joint j), with
         # ũ = (q_i, q_i+1, h v_i, h v_i+1, h² a_i, h² a_i+1) as in bspline.piece_vectors,
         # laid out (6, n·J) so that the sampling loops run along the long axis.

@@ -1,0 +1,164 @@
+"""The compiled eq (9) kernel against the NumPy reference (issue 13 item 1).
+
+The agreement asked for is 1e-12 relative on f. Each part is compared to 1e-12 of f as
+well: Pv and Pa are sums of squared small excesses ``|x| − limit``, whose own relative
+error is unbounded as an excess goes to zero, while their share of f is what the
+optimizers see.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from dualarm_cli.config.optimize import TrajectoryConfig
+from dualarm_cli.errors import DualarmError
+from dualarm_cli.trajectory import kernel
+from dualarm_cli.trajectory.fitness import make_fitness
+
+pytest_plugins = ["optimize_support"]
+pytestmark = pytest.mark.skipif(kernel.compiled() is None, reason="numba is not installed")
+RTOL = 1e-12
+
+
+def assert_agree(fit, h):
+    got, ref = fit.parts(h), fit.parts_reference(h)
+    scale = np.abs(np.asarray(ref.total))
+    for name, a, b in zip(ref._fields, got, ref, strict=True):
+        err = np.abs(np.asarray(a) - np.asarray(b))
+        assert np.all(err <= RTOL * scale), f"{name}: worst {np.max(err / scale):.2e} of f"
+    assert np.array_equal(got.t_f, ref.t_f)  # the same pairwise sum as NumPy's
+
+
+def populations(rng, n, lo=0.05, hi=1.0):
+    """Random populations, B = 30 and B = 1, and ones at and next to the interval bounds."""
+    pop = rng.uniform(lo, hi, (30, n))
+    corners = np.where(rng.random((30, n)) < 0.5, lo, hi)
+    yield pop
+    yield pop[:1]
+    yield corners
+    yield np.full((2, n), lo)
+    yield np.full((2, n), hi)
+    yield np.clip(pop, lo, lo + 0.02)  # short intervals: every penalty active
+
+
+def test_kernel_matches_reference_on_the_default_plan(fitness):
+    for h in populations(np.random.default_rng(0), 50):
+        assert_agree(fitness, h)
+
+
+@pytest.mark.parametrize("n_waypoints", [3, 4, 9, 26, 130, 201, 401])
+def test_kernel_matches_reference_on_other_waypoint_counts(waypoints, n_waypoints):
+    # Resample the planned joint path: other counts, same shape of motion.
+    s = np.linspace(0.0, 1.0, n_waypoints)
+    src = np.linspace(0.0, 1.0, len(waypoints))
+    q = np.column_stack([np.interp(s, src, waypoints[:, j]) for j in range(7)])
+    fit = make_fitness(q, TrajectoryConfig())
+    rng = np.random.default_rng(n_waypoints)
+    for h in populations(
+        rng, n_waypoints - 1, 0.05 * 50 / (n_waypoints - 1), 50 / (n_waypoints - 1)
+    ):
+        assert_agree(fit, h)
+
+
+def test_kernel_with_static_joints_and_other_settings(waypoints):
+    cfg = TrajectoryConfig(
+        static_joint_tolerance_rad=0.0,
+        samples_per_interval=7,
+        weight_time=2,
+        weight_jerk=3,
+        weight_velocity=4,
+        weight_acceleration=5,
+    )
+    every = make_fitness(waypoints, cfg)
+    assert len(every.moving) == 7
+    for h in populations(np.random.default_rng(5), 50):
+        assert_agree(every, h)
+
+
+def test_single_vector_gives_floats(fitness):
+    h = np.random.default_rng(1).uniform(0.05, 1.0, 50)
+    parts = fitness.parts(h)
+    assert all(isinstance(p, float) for p in parts)
+    assert parts.total == pytest.approx(fitness.parts_reference(h).total, rel=RTOL)
+    assert fitness(h[None])[0] == parts.total
+
+
+def test_rows_are_independent_of_the_batch(fitness):
+    pop = np.random.default_rng(2).uniform(0.05, 1.0, (7, 50))
+    assert np.array_equal(fitness(pop), [fitness(x) for x in pop])
+
+
+def test_bad_intervals_raise(fitness):
+    h = np.full((3, 50), 0.2)
+    for bad in (0.0, -0.1, np.nan, np.inf):
+        h2 = h.copy()
+        h2[1, 7] = bad
+        with pytest.raises(DualarmError, match="finite number > 0"):
+            fitness(h2)
+    with pytest.raises(DualarmError, match="intervals"):
+        fitness(np.full((3, 49), 0.2))
+
+
+def test_environment_selects_the_numpy_reference(fitness, monkeypatch):
+    h = np.random.default_rng(3).uniform(0.05, 1.0, (4, 50))
+    monkeypatch.setenv(kernel.ENV, "numpy")
+    assert kernel.parts(fitness, h) is None
+    assert np.array_equal(fitness(h), fitness.parts_reference(h).total)
+    monkeypatch.setenv(kernel.ENV, "fortran")
+    with pytest.raises(DualarmError, match="backends are: numba, numpy"):
+        fitness(h)
+
+
+def test_fitness_pickles_for_worker_processes(fitness):
+    import pickle
+
+    h = np.full(50, 0.3)
+    fitness(h)  # fills the cached kernel inputs
+    again = pickle.loads(pickle.dumps(fitness))
+    assert again(h) == fitness(h)
+    assert dataclasses.is_dataclass(again)
+
+
+CHECK_NO_CACHE = """
+import warnings
+import numba.core.caching as caching
+def refuse(self):
+    raise OSError("read-only")
+caching._CacheLocator.ensure_cache_path = refuse
+import numpy as np
+from dualarm_cli.trajectory import kernel
+with warnings.catch_warnings(record=True) as caught:
+    warnings.simplefilter("always")
+    fn = kernel.compiled()
+assert fn is not None and any("cannot cache" in str(w.message) for w in caught), caught
+from dualarm_cli.config.optimize import TrajectoryConfig
+from dualarm_cli.trajectory.fitness import make_fitness
+q = np.linspace(0, 1, 11)[:, None] * np.array([1.0, 0.5])
+fit = make_fitness(q, TrajectoryConfig())
+h = np.full((2, 10), 0.5)
+assert abs(fit(h)[0] - fit.parts_reference(h).total[0]) <= 1e-12 * fit(h)[0]
+print("ok")
+"""
+
+
+def test_works_without_a_writable_cache_folder():
+    res = subprocess.run(
+        [sys.executable, "-c", CHECK_NO_CACHE], capture_output=True, text=True, timeout=600
+    )
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.strip() == "ok"
+
+
+def test_importing_the_package_does_not_import_numba():
+    code = (
+        "import sys, dualarm_cli.trajectory.fitness, dualarm_cli.optimize.executor; "
+        "print('numba' in sys.modules)"
+    )
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.strip() == "False"
