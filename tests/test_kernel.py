@@ -17,7 +17,7 @@ import pytest
 
 from dualarm_cli.config.optimize import TrajectoryConfig
 from dualarm_cli.errors import DualarmError
-from dualarm_cli.trajectory import kernel
+from dualarm_cli.trajectory import kernel, kernel_api
 from dualarm_cli.trajectory.fitness import make_fitness
 
 pytest_plugins = ["optimize_support"]
@@ -106,10 +106,10 @@ def test_bad_intervals_raise(fitness):
 
 def test_environment_selects_the_numpy_reference(fitness, monkeypatch):
     h = np.random.default_rng(3).uniform(0.05, 1.0, (4, 50))
-    monkeypatch.setenv(kernel.ENV, "numpy")
-    assert kernel.parts(fitness, h) is None
+    monkeypatch.setenv(kernel_api.ENV, "numpy")
+    assert kernel_api.parts(fitness, h) is None
     assert np.array_equal(fitness(h), fitness.parts_reference(h).total)
-    monkeypatch.setenv(kernel.ENV, "fortran")
+    monkeypatch.setenv(kernel_api.ENV, "fortran")
     with pytest.raises(DualarmError, match="backends are: numba, numpy"):
         fitness(h)
 
@@ -131,7 +131,7 @@ def refuse(self):
     raise OSError("read-only")
 caching._CacheLocator.ensure_cache_path = refuse
 import numpy as np
-from dualarm_cli.trajectory import kernel
+from dualarm_cli.trajectory import kernel, kernel_api
 with warnings.catch_warnings(record=True) as caught:
     warnings.simplefilter("always")
     fn = kernel.compiled()
@@ -162,3 +162,14 @@ def test_importing_the_package_does_not_import_numba():
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr
     assert res.stdout.strip() == "False"
+
+
+@pytest.mark.parametrize("low, high", [(0.05, 1.0), (0.05, 0.12), (0.3, 1.0)])
+def test_compiled_gradient_matches_the_reference(fitness, low, high):
+    from dualarm_cli.trajectory.adjoint import value_and_gradient, value_and_gradient_reference
+
+    x = np.random.default_rng(int(100 * high)).uniform(low, high, (4, 50))
+    got, ref = value_and_gradient(fitness, x), value_and_gradient_reference(fitness, x)
+    assert np.allclose(got.value, ref.value, rtol=RTOL, atol=0)
+    scale = np.abs(ref.gradient).max(axis=1, keepdims=True)
+    assert np.all(np.abs(got.gradient - ref.gradient) <= 1e-10 * scale)

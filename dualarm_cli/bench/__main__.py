@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
+import sys
 from pathlib import Path
 
 import pandas as pd
@@ -12,8 +13,26 @@ import pandas as pd
 from dualarm_cli.bench import COLUMNS, SECTIONS
 from dualarm_cli.io import atomic_write_text, markdown_table
 
+#: Every figure is measured on one core: BLAS (and numba) limited to one thread.
+SINGLE_THREAD = {
+    "OPENBLAS_NUM_THREADS": "1",
+    "OMP_NUM_THREADS": "1",
+    "MKL_NUM_THREADS": "1",
+    "NUMBA_NUM_THREADS": "1",
+}
+
+
+def _single_threaded() -> None:
+    """Re-executes this command with :data:`SINGLE_THREAD` in the environment unless set:
+    BLAS reads it once, when NumPy is first imported, which ``import dualarm_cli`` did."""
+    if all(os.environ.get(k) == v for k, v in SINGLE_THREAD.items()):
+        return
+    env = {**os.environ, **SINGLE_THREAD}
+    os.execve(sys.executable, [sys.executable, "-m", "dualarm_cli.bench", *sys.argv[1:]], env)
+
 
 def main() -> None:
+    _single_threaded()
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--out", type=Path, default=Path("results/bench"))
     parser.add_argument("--repeats", type=int, default=5)
@@ -34,7 +53,12 @@ def main() -> None:
     )
     args.out.mkdir(parents=True, exist_ok=True)
     atomic_write_text(args.out / "bench.csv", table.to_csv(index=False))
-    header = f"Machine: {os.cpu_count()} cores. Medians of {args.repeats} repeats.\n\n"
+    header = (
+        f"Machine: {os.cpu_count()} cores. Medians of {args.repeats} repeats (at least 7 for "
+        "the fitness rates), each interleaved with its baseline in the same process. "
+        "Single-thread: BLAS limited to one thread (OPENBLAS_NUM_THREADS=OMP_NUM_THREADS="
+        "MKL_NUM_THREADS=NUMBA_NUM_THREADS=1).\n\n"
+    )
     atomic_write_text(args.out / "bench.md", header + markdown_table(table, ".4g"))
     print(markdown_table(table, ".4g"))
 

@@ -1,10 +1,20 @@
-"""Benchmarks of the optimize stage (``python -m dualarm_cli.bench --only optimize``).
+"""Benchmarks of the optimize stage (``python -m dualarm_cli.bench --only optimize``; issue 13).
 
-Measured side by side in one process, on one core: fitness evaluations per second
-(batched spline solve of a population of 30 vs one-at-a-time scipy ``make_interp_spline``
-with the same sampling), seconds per trial of each algorithm at the paper's settings,
-the gradient optimizer, and CMA-ES (the ``cma`` package) on the same fitness with the
-improved GA's evaluation budget, with the best fitness each reached.
+Measured side by side in one process, on one core (BLAS limited to one thread by
+``python -m dualarm_cli.bench``), every figure the median of ``repeats`` runs, each run of
+the measured code interleaved with one of its baseline so that load drifts hit both:
+
+* eq (9) evaluations per second: the compiled kernel (:mod:`dualarm_cli.trajectory.kernel`)
+  and the NumPy reference, for a batched population of 30 and for one vector (the Newton
+  steps' case), against scipy ``make_interp_spline`` one vector at a time;
+* the kernel's first call in a fresh process, with an empty and with a warm on-disk cache;
+* seconds per trial of each algorithm at the paper's settings (the improved GA also with
+  the NumPy fitness, same seed), the gradient optimizer, CMA-ES with the improved GA's
+  budget;
+* how one evaluation and one improved trial grow with the number of waypoints
+  (:mod:`.optimize_scaling`).
+
+Each target of issue 13 is a row whose note says ``met`` or ``missed``.
 """
 
 from __future__ import annotations
@@ -15,6 +25,7 @@ import numpy as np
 import pandas as pd
 from scipy.interpolate import make_interp_spline
 
+from dualarm_cli.bench.optimize_scaling import first_call_rows, scaling_rows
 from dualarm_cli.config.optimize import OptimizerConfig, TrajectoryConfig
 from dualarm_cli.config.plan import PlanStageConfig
 from dualarm_cli.optimize.executor import ALGORITHMS
@@ -31,6 +42,9 @@ PAPER_TIME = {
     "esga": "paper 26.0–29.7 s",
     "sga": "paper 26.6–33.7 s",
 }
+#: Issue 13's targets.
+TARGET_BATCHED_PER_S, TARGET_BATCHED_RATIO, TARGET_SINGLE_PER_S = 100e3, 24.0, 20e3
+TARGET_TRIAL_S, TARGET_GRADIENT_S, BEST_KNOWN_F = 1.0, 0.3, 16.808
 
 
 def scipy_fitness(h: np.ndarray, q: np.ndarray, cfg: TrajectoryConfig) -> float:
@@ -48,12 +62,180 @@ def scipy_fitness(h: np.ndarray, q: np.ndarray, cfg: TrajectoryConfig) -> float:
     return t[-1] ** 2 + s2 + pv + pa
 
 
+def verdict(ok: bool) -> str:
+    return "met" if ok else "missed"
+
+
+def interleaved(fns: dict, repeats: int) -> dict[str, float]:
+    """Median seconds of each callable, the callables run in turn ``repeats`` times."""
+    times: dict[str, list[float]] = {k: [] for k in fns}
+    for _ in range(repeats):
+        for k, fn in fns.items():
+            t0 = time.perf_counter()
+            fn()
+            times[k].append(time.perf_counter() - t0)
+    return {k: float(np.median(v)) for k, v in times.items()}
+
+
+def _row(benchmark, median, unit, baseline="", base=np.nan, ratio=np.nan, note=""):
+    return {
+        "benchmark": benchmark,
+        "median": median,
+        "unit": unit,
+        "baseline": baseline,
+        "baseline_median": base,
+        "ratio": ratio,
+        "note": note,
+    }
+
+
+def fitness_rows(fit, q_moving, cfg: TrajectoryConfig, repeats: int) -> list[dict]:
+    """Evaluations per second of the kernel and the NumPy reference against scipy."""
+    pop = Bounds.uniform(fit.n_intervals, 0.05, 1.0).sample(np.random.default_rng(0), 30)
+    fit(pop)  # compiled (or read from the on-disk cache) before timing
+    calls = 40
+    t = interleaved(
+        {
+            "kernel30": lambda: [fit(pop) for _ in range(calls)],
+            "kernel1": lambda: [fit(x) for x in pop],
+            "numpy30": lambda: [fit.parts_reference(pop) for _ in range(4)],
+            "numpy1": lambda: [fit.parts_reference(x) for x in pop[:10]],
+            "scipy": lambda: [scipy_fitness(x, q_moving, cfg) for x in pop],
+        },
+        max(repeats, 7),
+    )
+    scipy_rate = 30 / t["scipy"]
+    rates = {
+        "kernel30": 30 * calls / t["kernel30"],
+        "kernel1": 30 / t["kernel1"],
+        "numpy30": 120 / t["numpy30"],
+        "numpy1": 10 / t["numpy1"],
+    }
+    base = ("scipy make_interp_spline, one at a time", scipy_rate)
+    k30, k1 = rates["kernel30"], rates["kernel1"]
+    fast_enough = verdict(k30 >= TARGET_BATCHED_RATIO * scipy_rate)
+    return [
+        _row(
+            "fitness evaluations, batched population of 30 (compiled kernel)",
+            k30,
+            "1/s",
+            *base,
+            k30 / scipy_rate,
+            f"target >= {TARGET_BATCHED_PER_S:.0f}/s: {verdict(k30 >= TARGET_BATCHED_PER_S)}; "
+            f">= {TARGET_BATCHED_RATIO:g}x scipy: {fast_enough}",
+        ),
+        _row(
+            "fitness evaluations, one vector per call (compiled kernel)",
+            k1,
+            "1/s",
+            *base,
+            k1 / scipy_rate,
+            f"the Newton steps' case; target >= {TARGET_SINGLE_PER_S:.0f}/s: "
+            f"{verdict(k1 >= TARGET_SINGLE_PER_S)}",
+        ),
+        _row(
+            "fitness evaluations, batched population of 30 (NumPy reference)",
+            rates["numpy30"],
+            "1/s",
+            *base,
+            rates["numpy30"] / scipy_rate,
+            "DUALARM_KERNEL=numpy; banded LAPACK solve of the whole population",
+        ),
+        _row(
+            "fitness evaluations, one vector per call (NumPy reference)",
+            rates["numpy1"],
+            "1/s",
+            *base,
+            rates["numpy1"] / scipy_rate,
+            "DUALARM_KERNEL=numpy",
+        ),
+    ]
+
+
+def trial_rows(fit, bounds: Bounds, repeats: int) -> list[dict]:
+    """Seconds per trial at the paper's settings; the improved GA also on the NumPy path."""
+    cfg = OptimizerConfig()
+    rows, budget, improved_t = [], None, np.nan
+
+    def reference(pop):
+        return fit.parts_reference(pop).total
+
+    runs, base = [], []
+    for r in range(repeats):  # interleaved: compiled, then the NumPy reference, same seed
+        runs.append(ALGORITHMS["improved"](fit, bounds, cfg, np.random.default_rng(r)))
+        if r < 3:
+            base.append(ALGORITHMS["improved"](reference, bounds, cfg, np.random.default_rng(r)))
+    improved_t = float(np.median([x.wall_time_s for x in runs]))
+    base_t = float(np.median([x.wall_time_s for x in base]))
+    budget = int(np.median([x.evaluations for x in runs]))
+    rows.append(
+        _row(
+            "improved: seconds per trial",
+            improved_t,
+            "s",
+            "improved trial, NumPy reference fitness",
+            base_t,
+            improved_t / base_t,
+            f"target <= {TARGET_TRIAL_S:g} s: {verdict(improved_t <= TARGET_TRIAL_S)}; "
+            f"median best fitness {np.median([x.best_fitness for x in runs]):.1f}; "
+            f"{budget} evaluations; {PAPER_TIME['improved']}",
+        )
+    )
+    for name in ("esga", "sga"):
+        res = [ALGORITHMS[name](fit, bounds, cfg, np.random.default_rng(r)) for r in range(repeats)]
+        t = float(np.median([x.wall_time_s for x in res]))
+        rows.append(
+            _row(
+                f"{name}: seconds per trial",
+                t,
+                "s",
+                "improved trial",
+                improved_t,
+                t / improved_t,
+                f"median best fitness {np.median([x.best_fitness for x in res]):.1f}; "
+                f"{int(np.median([x.evaluations for x in res]))} evaluations; {PAPER_TIME[name]}",
+            )
+        )
+    grad = [ALGORITHMS["gradient"](fit, bounds, cfg, None) for _ in range(min(repeats, 3))]
+    t = float(np.median([g.wall_time_s for g in grad]))
+    f = grad[0].best_fitness
+    close = f <= BEST_KNOWN_F * 1.001
+    rows.append(
+        _row(
+            "gradient: seconds per run",
+            t,
+            "s",
+            "improved trial",
+            improved_t,
+            t / improved_t,
+            f"target <= {TARGET_GRADIENT_S:g} s within 0.1 % of f = {BEST_KNOWN_F}: "
+            f"{verdict(close and t <= TARGET_GRADIENT_S)} (best fitness {f:.3f}, "
+            f"{'within' if close else 'not within'} 0.1 %); {grad[0].evaluations} evaluations",
+        )
+    )
+    cma_runs = [_cma(fit, bounds, budget, r) for r in range(min(repeats, 3))]
+    t = float(np.median([c[0] for c in cma_runs]))
+    rows.append(
+        _row(
+            "cma-es: seconds per run (improved's budget)",
+            t,
+            "s",
+            "improved trial",
+            improved_t,
+            t / improved_t,
+            f"median best fitness {np.median([c[1] for c in cma_runs]):.1f}; "
+            f"budget {budget} evaluations",
+        )
+    )
+    return rows
+
+
 def _cma(fitness, bounds: Bounds, budget: int, seed: int):
     import cma
 
     start = time.perf_counter()
     es = cma.CMAEvolutionStrategy(
-        np.full(50, 0.5),
+        np.full(len(bounds.lower), 0.5),
         0.25,
         {
             "bounds": [0.05, 1.0],
@@ -77,76 +259,12 @@ def run(repeats: int) -> pd.DataFrame:
     tcfg = TrajectoryConfig()
     fit = make_fitness(q, tcfg)
     bounds = Bounds.uniform(50, 0.05, 1.0)
-    pop = bounds.sample(np.random.default_rng(0), 30)
-    rows = []
-
-    def per_second(fn, n_eval: int) -> float:
-        times = []
-        for _ in range(repeats):
-            t0 = time.perf_counter()
-            fn()
-            times.append(time.perf_counter() - t0)
-        return n_eval / float(np.median(times))
-
-    batched = per_second(lambda: [fit(pop) for _ in range(20)], 600)
-    single = per_second(lambda: [scipy_fitness(x, q[:, fit.moving], tcfg) for x in pop], 30)
-    rows.append(
-        (
-            "fitness evaluations, batched population of 30",
-            batched,
-            "1/s",
-            "scipy make_interp_spline, one at a time",
-            single,
-            batched / single,
-            "same sampling and parts",
-        )
-    )
-    cfg = OptimizerConfig()
-    budget = None
-    for name in ("improved", "esga", "sga", "gradient"):
-        runs = [
-            ALGORITHMS[name](fit, bounds, cfg, np.random.default_rng(r))
-            for r in range(repeats if name != "gradient" else 1)
-        ]
-        t = float(np.median([r.wall_time_s for r in runs]))
-        best = float(np.median([r.best_fitness for r in runs]))
-        if name == "improved":
-            budget = int(np.median([r.evaluations for r in runs]))
-        rows.append(
-            (
-                f"{name}: seconds per trial",
-                t,
-                "s",
-                "",
-                np.nan,
-                np.nan,
-                f"median best fitness {best:.1f}; "
-                f"{int(np.median([r.evaluations for r in runs]))} evaluations"
-                + (f"; {PAPER_TIME[name]}" if name in PAPER_TIME else ""),
-            )
-        )
-    cma_runs = [_cma(fit, bounds, budget, r) for r in range(min(repeats, 3))]
-    rows.append(
-        (
-            "cma-es: seconds per run (improved's budget)",
-            float(np.median([c[0] for c in cma_runs])),
-            "s",
-            "improved GA",
-            np.nan,
-            np.nan,
-            f"median best fitness {np.median([c[1] for c in cma_runs]):.1f}; "
-            f"budget {budget} evaluations",
-        )
-    )
-    df = pd.DataFrame(
-        rows,
-        columns=["benchmark", "median", "unit", "baseline", "baseline_median", "ratio", "note"],
-    )
-    improved_t = df.loc[df["benchmark"].str.startswith("improved"), "median"].iloc[0]
-    for i in df.index[df["benchmark"].str.contains("seconds per")]:
-        if not df.loc[i, "benchmark"].startswith("improved"):
-            df.loc[i, "baseline"] = "improved trial"
-            df.loc[i, "baseline_median"] = improved_t
-            df.loc[i, "ratio"] = df.loc[i, "median"] / improved_t
+    rows = [
+        *fitness_rows(fit, q[:, fit.moving], tcfg, repeats),
+        *first_call_rows(),
+        *trial_rows(fit, bounds, repeats),
+        *scaling_rows(repeats),
+    ]
+    df = pd.DataFrame(rows)
     df.insert(0, "section", "optimize")
     return df

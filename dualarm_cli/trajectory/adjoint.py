@@ -20,7 +20,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from dualarm_cli.trajectory import banded
+from dualarm_cli.trajectory import banded, kernel_api
 from dualarm_cli.trajectory.bspline import LEFT, POWERS, RIGHT, hermite_basis, piece_stiffness_dh
 from dualarm_cli.trajectory.fitness import TrajectoryFitness, sample_fractions
 
@@ -60,7 +60,19 @@ def _penalty_terms(u: np.ndarray, h: np.ndarray, order: int, limit: float, s: np
 
 
 def value_and_gradient(fit: TrajectoryFitness, intervals: np.ndarray) -> ValueAndGradient:
-    """f of eq (9) and its exact gradient for a batch (B, n) or one vector (n,) of intervals."""
+    """f of eq (9) and its exact gradient for a batch (B, n) or one vector (n,) of intervals.
+
+    By the compiled kernel of :mod:`.kernel_gradient`, else (``DUALARM_KERNEL=numpy`` or no
+    numba) by :func:`value_and_gradient_reference`.
+    """
+    out = kernel_api.value_and_gradient(fit, intervals)
+    if out is None:
+        return value_and_gradient_reference(fit, intervals)
+    return ValueAndGradient(*out)
+
+
+def value_and_gradient_reference(fit: TrajectoryFitness, intervals: np.ndarray) -> ValueAndGradient:
+    """:func:`value_and_gradient` in NumPy (the reference; values from ``fit.parts_reference``)."""
     x = np.atleast_2d(np.asarray(intervals, float))
     c = fit.cfg
     sp = fit.splines(x)
@@ -77,7 +89,7 @@ def value_and_gradient(fit: TrajectoryFitness, intervals: np.ndarray) -> ValueAn
     dP_dh = c.weight_velocity * dv_dh + c.weight_acceleration * da_dh
     dK = piece_stiffness_dh(h)  # (B, n, 6, 6)
     dK_u = np.einsum("bnmk,bnjk->bnjm", dK, u)  # K′ u per piece and joint
-    parts = fit.parts(x)
+    parts = fit.parts_reference(x)
     dS2_dh = np.einsum("bnjm,bnjm->bn", u, dK_u)
     # Adjoint: ∂P/∂y at interior knot i = right part of piece i−1 + left part of piece i.
     dP_dy = dP_du[:, :-1][..., RIGHT] + dP_du[:, 1:][..., LEFT]  # (B, n−1, J, 2)

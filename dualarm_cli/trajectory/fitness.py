@@ -18,7 +18,7 @@ import numpy as np
 
 from dualarm_cli.config.optimize import TrajectoryConfig
 from dualarm_cli.errors import DualarmError
-from dualarm_cli.trajectory import kernel
+from dualarm_cli.trajectory import kernel_api
 from dualarm_cli.trajectory.bspline import (
     GAUSS_NODES,
     GAUSS_WEIGHTS,
@@ -89,15 +89,15 @@ class TrajectoryFitness:
         when ``DUALARM_KERNEL=numpy`` or numba is not installed; the two agree to 1e-12.
         """
         x = np.asarray(intervals, float)
-        out = kernel.parts(self, x)
+        out = kernel_api.parts(self, x)
         if out is None:
             return self.parts_reference(x)
         return FitnessParts(*out[:, 0].tolist()) if x.ndim == 1 else FitnessParts(*out)
 
     @cached_property
-    def kernel_inputs(self) -> kernel.KernelInputs:
+    def kernel_inputs(self) -> kernel_api.KernelInputs:
         """Moving joints' waypoints and basis tables laid out for the compiled kernel."""
-        return kernel.inputs(self.waypoints[:, self.moving], self._basis, self.cfg)
+        return kernel_api.inputs(self.waypoints[:, self.moving], self._basis, self.cfg)
 
     def parts_reference(self, intervals: np.ndarray) -> FitnessParts:
         """:meth:`parts` in NumPy (batched spline solve, then sampling): the reference."""

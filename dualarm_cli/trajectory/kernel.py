@@ -6,45 +6,23 @@ compiled pass per interval vector: assemble the SPD block-tridiagonal knot syste
 ``pbtf2`` (scale the row by ``1/u_jj``, rank-1 update of the trailing band), solve for the
 knot velocities and accelerations of every moving joint (``tbsv`` order), then sample v
 and a at the K fixed fractions of every piece and jerk at the 3 Gauss–Legendre nodes, and
-form ``f = w1 t_f² + w2 S2 + n Pv + m Pa`` of eq (9). Nothing outlives an individual but a
-few scratch arrays, so the cost is the ≈ 25 k floating-point operations of one evaluation,
-not NumPy temporaries. No fastmath: the results differ from the reference only by the
-rounding of BLAS/LAPACK's own summation order (≈ 1e-14 relative, tested to 1e-12).
+form ``f = w1 t_f² + w2 S2 + n Pv + m Pa`` of eq (9): the ≈ 25 k floating-point operations
+of one evaluation and no NumPy temporaries. No fastmath; the results differ from the
+reference by rounding only (BLAS/LAPACK sum in their own order): ≈ 1e-14 relative,
+tested to 1e-12.
 
-Numba is imported here and nowhere else, on the first evaluation. The machine code is
-cached on disk beside this file (``cache=True``); where no cache folder can be written the
-kernel is compiled in memory at each start instead. ``DUALARM_KERNEL=numpy`` (or numba not
-installed) selects the NumPy reference.
+Numba is imported here and nowhere else, by :func:`compiled` on the first evaluation
+(:mod:`.kernel_api` calls it). The machine code is cached on disk beside this file
+(``cache=True``); where no cache folder can be written it is compiled in memory at each
+start instead.
 """
 
 from __future__ import annotations
 
-import os
 import warnings
 from functools import cache
-from typing import NamedTuple
 
 import numpy as np
-
-from dualarm_cli.errors import DualarmError
-from dualarm_cli.trajectory.bspline import GAUSS_WEIGHTS, K1
-
-#: Environment variable choosing the fitness backend: ``numba`` (default) or ``numpy``.
-ENV = "DUALARM_KERNEL"
-BACKENDS = ("numba", "numpy")
-
-
-def requested_backend() -> str:
-    """The backend named by :data:`ENV` (default ``numba``).
-
-    Raises:
-        DualarmError: if the variable names no backend.
-    """
-    name = os.environ.get(ENV, "numba").strip().lower() or "numba"
-    if name not in BACKENDS:
-        raise DualarmError(f"{ENV}={name!r} is not a fitness backend; backends are: numba, numpy")
-    return name
-
 
 # The functions below are plain Python written for numba (they run uncompiled too, slowly);
 # :func:`compiled` compiles them. Band storage is LAPACK's upper: ab[3 + i − j, j] = A[i, j].
@@ -75,7 +53,7 @@ def _block_sum(a, lo, n):  # pragma: no cover
 def _pairwise_sum(a, program, stack):  # pragma: no cover
     """Σ a in NumPy's pairwise order, so t_f equals ``h.sum(axis=1)`` bit for bit.
 
-    ``program`` (from :func:`sum_program`) is the postfix form of NumPy's split tree:
+    ``program`` (from :func:`.kernel_api.sum_program`) is the postfix form of NumPy's split tree:
     rows ``(lo, n)`` push the block sum of ``a[lo : lo + n]``, rows ``(−1, 0)`` replace the
     two top values by their sum (numba caches no recursive function, hence no recursion).
     """
@@ -88,19 +66,6 @@ def _pairwise_sum(a, program, stack):  # pragma: no cover
             top -= 1
             stack[top - 1] = stack[top - 1] + stack[top]
     return stack[0]
-
-
-def sum_program(n: int) -> np.ndarray:
-    """Postfix program (rows ``(lo, n)`` or ``(−1, 0)``) of NumPy's pairwise sum of n values."""
-
-    def walk(lo: int, m: int) -> list[tuple[int, int]]:
-        if m <= 128:  # NumPy's PW_BLOCKSIZE
-            return [(lo, m)]
-        m2 = m // 2
-        m2 -= m2 % 8
-        return [*walk(lo, m2), *walk(lo + m2, m - m2), (-1, 0)]
-
-    return np.array(walk(0, n), np.int64).reshape(-1, 2)
 
 
 def _assemble(hb, q, K1, inv_h, ab, y):  # pragma: no cover
@@ -222,7 +187,7 @@ def _fitness_rows(h, q, tables, scalars, program, out):  # pragma: no cover
             Gauss nodes.
         scalars: ``(Vmax, Amax, w1, w2, n, m, g0, g1, g2)``: limits, weights of eq (9) and
             the Gauss weights on [0, 1].
-        program: :func:`sum_program` of n, for t_f.
+        program: :func:`.kernel_api.sum_program` of n, for t_f.
         out: Result (5, B): f, t_f, S2, Pv, Pa; NaN for a row with an interval that is
             not a finite number > 0 or whose system is not positive definite.
 
@@ -305,7 +270,15 @@ def _fitness_rows(h, q, tables, scalars, program, out):  # pragma: no cover
     return failed
 
 
-_HELPERS = ("_block_sum", "_pairwise_sum", "_assemble", "_cholesky", "_solve", "_sample_penalty")
+_HELPERS = (
+    "_block_sum",
+    "_pairwise_sum",
+    "_assemble",
+    "_cholesky",
+    "_solve",
+    "_sample_penalty",
+    "_scale_columns",
+)
 
 
 @cache
@@ -319,94 +292,38 @@ def compiled():
         import numba
     except ImportError:
         return None
+    global _JIT
     try:
-        return _jit_all(numba.njit(cache=True, nogil=True))
+        _JIT = numba.njit(cache=True, nogil=True)
+        return _jit_all(_JIT)
     except RuntimeError as exc:  # numba found no writable cache folder
         warnings.warn(
             f"numba cannot cache the fitness kernel ({exc}); compiling it in memory",
             RuntimeWarning,
             stacklevel=2,
         )
-        return _jit_all(numba.njit(cache=False, nogil=True))
+        _JIT = numba.njit(cache=False, nogil=True)
+        return _jit_all(_JIT)
 
 
 def _jit_all(jit):
-    """Replaces the helpers by their compiled dispatchers (the kernel calls them by global
-    name, so they must be compiled first) and returns the compiled kernel."""
-    for name in (*_HELPERS, "_scale_columns"):
+    """Replaces the helpers by their compiled dispatchers (the kernels call them by global
+    name, so they must be compiled first) and returns the compiled fitness kernel."""
+    for name in _HELPERS:
         func = globals()[name]
         globals()[name] = jit(getattr(func, "py_func", func))
     return jit(_fitness_rows)
 
 
-class KernelInputs(NamedTuple):
-    """Per-fitness arrays of the kernel, C-contiguous float64.
-
-    Attributes:
-        q: Moving joints' waypoints (n + 1, J) [rad].
-        tables: ``[K1 | bv | ba | bj]`` (6, 6 + 2K + 3), see :func:`_fitness_rows`.
-        scalars: Limits, weights and Gauss weights (9,).
-        program: :func:`sum_program` of the number of intervals.
-    """
-
-    q: np.ndarray
-    tables: np.ndarray
-    scalars: np.ndarray
-    program: np.ndarray
+_JIT = None
 
 
-def inputs(q_moving: np.ndarray, basis: tuple[np.ndarray, ...], cfg) -> KernelInputs:
-    """Kernel inputs from the moving waypoints (n + 1, J), the fitness's basis tables
-    ``(bv, ba, bj)`` and its settings (limits and weights, read by attribute)."""
-    tables = np.ascontiguousarray(np.hstack([K1, *basis]), dtype=float)
-    scalars = np.array(
-        [
-            cfg.max_velocity_rad_s,
-            cfg.max_acceleration_rad_s2,
-            cfg.weight_time,
-            cfg.weight_jerk,
-            cfg.weight_velocity,
-            cfg.weight_acceleration,
-            *GAUSS_WEIGHTS,
-        ],
-        float,
-    )
-    q = np.ascontiguousarray(q_moving, dtype=float)
-    return KernelInputs(q, tables, scalars, sum_program(len(q) - 1))
-
-
-def parts(fit, intervals: np.ndarray) -> np.ndarray | None:
-    """Eq (9) by the compiled kernel: rows ``(f, t_f, S2, Pv, Pa)``, shape (5, B).
-
-    Args:
-        fit: A :class:`~dualarm_cli.trajectory.fitness.TrajectoryFitness`.
-        intervals: (B, n) or (n,) [s].
-
-    Returns:
-        The parts, or ``None`` when the NumPy reference is to be used instead
-        (``DUALARM_KERNEL=numpy``, or numba not installed).
-
-    Raises:
-        DualarmError: on a wrong shape, an interval that is not a finite number > 0, or
-            a knot system that is not positive definite.
-    """
-    if requested_backend() != "numba":
+@cache
+def compiled_gradient():
+    """The compiled gradient kernel of :mod:`.kernel_gradient`, or ``None`` without numba."""
+    if compiled() is None:
         return None
-    kernel = compiled()
-    if kernel is None:
-        return None
-    h = np.ascontiguousarray(intervals, dtype=float)
-    if h.ndim == 1:
-        h = h[None]
-    if h.ndim != 2 or h.shape[1] != fit.n_intervals:
-        raise DualarmError(
-            f"need intervals (B, {fit.n_intervals}) or ({fit.n_intervals},), got {h.shape}"
-        )
-    k = fit.kernel_inputs
-    out = np.empty((5, len(h)))
-    if kernel(h, k.q, k.tables, k.scalars, k.program, out):
-        raise DualarmError(
-            "every time interval must be a finite number > 0 s (or the spline system "
-            "is not positive definite)"
-        )
-    return out
+    from dualarm_cli.trajectory import kernel_gradient as kg
+
+    kg._penalty_partials = _JIT(getattr(kg._penalty_partials, "py_func", kg._penalty_partials))
+    return _JIT(kg._value_gradient_rows)

@@ -1,0 +1,135 @@
+"""Bench rows of the optimize section: the kernel's first call and cost against waypoints.
+
+* First call of the compiled kernel in a fresh process (``import numba`` and the call),
+  with an empty on-disk cache (the first run after an install: compilation) and with the
+  cache that run wrote (every later start), against a fresh process that only imports
+  the package (issue 13 item 1).
+* One evaluation (batched population of 30) and one improved-GA trial against the number
+  of waypoints, 51, 101, 201, 401 through the planner's step count, with the interval box
+  scaled by 50/n so that the range of durations stays that of the paper (issue 13 item 3).
+  Both should grow linearly in n: the note gives the cost per interval relative to 51
+  waypoints.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+from dualarm_cli.config.optimize import OptimizerConfig, TrajectoryConfig
+from dualarm_cli.config.plan import PlannerConfig, PlanStageConfig
+from dualarm_cli.optimize.esga import improved
+from dualarm_cli.optimize.result import Bounds
+from dualarm_cli.trajectory.fitness import make_fitness
+
+WAYPOINTS = (51, 101, 201, 401)
+
+_FIRST_CALL = """
+import time
+t0 = time.perf_counter()
+import numpy as np
+from dualarm_cli.trajectory.fitness import make_fitness
+from dualarm_cli.config.optimize import TrajectoryConfig
+q = np.linspace(0.0, 1.0, 51)[:, None] * np.array([1.0, -0.5, 0.3])
+fit = make_fitness(q, TrajectoryConfig())
+t1 = time.perf_counter()
+fit(np.full((30, 50), 0.3))
+print(t1 - t0, time.perf_counter() - t1)
+"""
+
+
+def _fresh_process(cache_dir: str) -> tuple[float, float]:
+    """(import seconds, first-call seconds) of a new interpreter using ``cache_dir``."""
+    env = {**os.environ, "NUMBA_CACHE_DIR": cache_dir}
+    out = subprocess.run(
+        [sys.executable, "-c", _FIRST_CALL], env=env, capture_output=True, text=True, check=True
+    )
+    first_import, first_call = (float(v) for v in out.stdout.split())
+    return first_import, first_call
+
+
+def first_call_rows() -> list[dict]:
+    """The kernel's first call, empty cache and warm cache, in fresh processes."""
+    with tempfile.TemporaryDirectory() as cache_dir:
+        cold = _fresh_process(cache_dir)
+        warm = [_fresh_process(cache_dir) for _ in range(3)]
+    warm_call = float(np.median([w[1] for w in warm]))
+    imports = float(np.median([cold[0], *(w[0] for w in warm)]))
+    rows = []
+    for label, value, note in (
+        (
+            "kernel first call, empty on-disk cache",
+            cold[1],
+            "the first run after an install: import numba + compile + write the cache",
+        ),
+        (
+            "kernel first call, warm on-disk cache",
+            warm_call,
+            "every later start: import numba + load the cached machine code; "
+            "median of 3 fresh processes",
+        ),
+    ):
+        rows.append(
+            {
+                "benchmark": label,
+                "median": value,
+                "unit": "s",
+                "baseline": "import dualarm_cli.trajectory.fitness (fresh process)",
+                "baseline_median": imports,
+                "ratio": value / imports,
+                "note": note,
+            }
+        )
+    return rows
+
+
+def scaling_rows(repeats: int) -> list[dict]:
+    """Cost of one evaluation and of one improved trial against the waypoint count."""
+    from dualarm_cli.pipeline.plan import compute_plan
+
+    cfg = OptimizerConfig()
+    rows, eval_per_n, trial_per_n = [], {}, {}
+    for count in WAYPOINTS:
+        n = count - 1
+        q = compute_plan(PlanStageConfig(planner=PlannerConfig(n_steps=n))).waypoints.q_left
+        fit = make_fitness(q, TrajectoryConfig())
+        lo, hi = cfg.interval_bounds_s
+        bounds = Bounds.uniform(n, lo * 50 / n, hi * 50 / n)
+        pop = bounds.sample(np.random.default_rng(0), 30)
+        fit(pop)
+        times = []
+        for _ in range(max(repeats, 5)):
+            t0 = time.perf_counter()
+            for _ in range(20):
+                fit(pop)
+            times.append((time.perf_counter() - t0) / 600)
+        eval_us = 1e6 * float(np.median(times))
+        trials = [improved(fit, bounds, cfg, np.random.default_rng(r)) for r in range(repeats)]
+        trial_s = float(np.median([t.wall_time_s for t in trials]))
+        eval_per_n[count], trial_per_n[count] = eval_us / n, trial_s / n
+        for label, value, unit, per_n in (
+            ("one evaluation (batch of 30)", eval_us, "us", eval_per_n),
+            ("one improved trial", trial_s, "s", trial_per_n),
+        ):
+            rows.append(
+                {
+                    "benchmark": f"{label}, {count} waypoints",
+                    "median": value,
+                    "unit": unit,
+                    "baseline": f"same, {WAYPOINTS[0]} waypoints",
+                    "baseline_median": np.nan,
+                    "ratio": np.nan,
+                    "note": f"per interval {per_n[count] / per_n[WAYPOINTS[0]]:.2f}x that of "
+                    f"{WAYPOINTS[0]} waypoints (1.00 = linear); box scaled by 50/{n}",
+                }
+            )
+    first = {r["benchmark"].split(",")[0]: r["median"] for r in rows[:2]}
+    for row in rows:
+        row["baseline_median"] = first[row["benchmark"].split(",")[0]]
+        row["ratio"] = row["median"] / row["baseline_median"]
+    return rows

@@ -1,0 +1,141 @@
+"""What the fitness and the adjoint call: the compiled kernels' inputs and entry points.
+
+The eq (9) fitness (:mod:`.fitness`) and its exact gradient (:mod:`.adjoint`) call
+:func:`parts` and :func:`value_and_gradient`; they return ``None`` when the NumPy reference
+is to be used instead: ``DUALARM_KERNEL=numpy``, or numba not installed. The kernels are in
+:mod:`.kernel` (fitness, §3.1 eq 9) and :mod:`.kernel_gradient` (adjoint gradient); this
+module imports neither numba nor anything that does until the first evaluation.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import NamedTuple
+
+import numpy as np
+
+from dualarm_cli.errors import DualarmError
+from dualarm_cli.trajectory import kernel
+from dualarm_cli.trajectory.bspline import GAUSS_WEIGHTS, K1
+
+#: Environment variable choosing the fitness backend: ``numba`` (default) or ``numpy``.
+ENV = "DUALARM_KERNEL"
+BACKENDS = ("numba", "numpy")
+
+
+def requested_backend() -> str:
+    """The backend named by :data:`ENV` (default ``numba``).
+
+    Raises:
+        DualarmError: if the variable names no backend.
+    """
+    name = os.environ.get(ENV, "numba").strip().lower() or "numba"
+    if name not in BACKENDS:
+        raise DualarmError(f"{ENV}={name!r} is not a fitness backend; backends are: numba, numpy")
+    return name
+
+
+def sum_program(n: int) -> np.ndarray:
+    """Postfix program (rows ``(lo, n)`` or ``(−1, 0)``) of NumPy's pairwise sum of n values."""
+
+    def walk(lo: int, m: int) -> list[tuple[int, int]]:
+        if m <= 128:  # NumPy's PW_BLOCKSIZE
+            return [(lo, m)]
+        m2 = m // 2
+        m2 -= m2 % 8
+        return [*walk(lo, m2), *walk(lo + m2, m - m2), (-1, 0)]
+
+    return np.array(walk(0, n), np.int64).reshape(-1, 2)
+
+
+class KernelInputs(NamedTuple):
+    """Per-fitness arrays of the kernel, C-contiguous float64.
+
+    Attributes:
+        q: Moving joints' waypoints (n + 1, J) [rad].
+        tables: ``[K1 | bv | ba | bj]`` (6, 6 + 2K + 3), see :func:`_fitness_rows`.
+        scalars: Limits, weights and Gauss weights (9,).
+        program: :func:`sum_program` of the number of intervals.
+    """
+
+    q: np.ndarray
+    tables: np.ndarray
+    scalars: np.ndarray
+    program: np.ndarray
+
+
+def inputs(q_moving: np.ndarray, basis: tuple[np.ndarray, ...], cfg) -> KernelInputs:
+    """Kernel inputs from the moving waypoints (n + 1, J), the fitness's basis tables
+    ``(bv, ba, bj)`` and its settings (limits and weights, read by attribute)."""
+    tables = np.ascontiguousarray(np.hstack([K1, *basis]), dtype=float)
+    scalars = np.array(
+        [
+            cfg.max_velocity_rad_s,
+            cfg.max_acceleration_rad_s2,
+            cfg.weight_time,
+            cfg.weight_jerk,
+            cfg.weight_velocity,
+            cfg.weight_acceleration,
+            *GAUSS_WEIGHTS,
+        ],
+        float,
+    )
+    q = np.ascontiguousarray(q_moving, dtype=float)
+    return KernelInputs(q, tables, scalars, sum_program(len(q) - 1))
+
+
+def parts(fit, intervals: np.ndarray) -> np.ndarray | None:
+    """Eq (9) by the compiled kernel: rows ``(f, t_f, S2, Pv, Pa)``, shape (5, B).
+
+    Args:
+        fit: A :class:`~dualarm_cli.trajectory.fitness.TrajectoryFitness`.
+        intervals: (B, n) or (n,) [s].
+
+    Returns:
+        The parts, or ``None`` when the NumPy reference is to be used instead
+        (``DUALARM_KERNEL=numpy``, or numba not installed).
+
+    Raises:
+        DualarmError: on a wrong shape, an interval that is not a finite number > 0, or
+            a knot system that is not positive definite.
+    """
+    if requested_backend() != "numba":
+        return None
+    compiled = kernel.compiled()
+    if compiled is None:
+        return None
+    h = np.ascontiguousarray(intervals, dtype=float)
+    if h.ndim == 1:
+        h = h[None]
+    if h.ndim != 2 or h.shape[1] != fit.n_intervals:
+        raise DualarmError(
+            f"need intervals (B, {fit.n_intervals}) or ({fit.n_intervals},), got {h.shape}"
+        )
+    k = fit.kernel_inputs
+    out = np.empty((5, len(h)))
+    if compiled(h, k.q, k.tables, k.scalars, k.program, out):
+        raise DualarmError(
+            "every time interval must be a finite number > 0 s (or the spline system "
+            "is not positive definite)"
+        )
+    return out
+
+
+def value_and_gradient(fit, intervals: np.ndarray):
+    """``(f (B,), df/dh (B, n))`` by the compiled kernels, or ``None`` for the reference.
+
+    Args:
+        fit: A :class:`~dualarm_cli.trajectory.fitness.TrajectoryFitness`.
+        intervals: (B, n) or (n,) [s].
+    """
+    if requested_backend() != "numba":
+        return None
+    compiled = kernel.compiled_gradient()
+    if compiled is None:
+        return None
+    h = np.atleast_2d(np.ascontiguousarray(intervals, dtype=float))
+    value = parts(fit, h)[0]  # checks the intervals; the value is the fitness's own
+    k = fit.kernel_inputs
+    grad = np.empty(h.shape)
+    compiled(h, k.q, k.tables, k.scalars, k.program, grad)
+    return value, grad

@@ -1,0 +1,125 @@
+"""Compiled exact gradient of the eq (9) fitness, one loop per interval vector (issue 13).
+
+The adjoint computation of :mod:`.adjoint` (the NumPy reference; the derivation is there)
+fused into one pass per individual with the knot system and its factor of :mod:`.kernel`:
+solve for the knot unknowns, then per piece and joint the penalties' partials with
+respect to the piece vector ``u = (q_i, q_i+1, v_i, v_i+1, a_i, a_i+1)`` and to ``h_i``,
+the envelope term ``uᵀ K′(h_i) u`` of the jerk integral, one more solve with the same
+factor for the adjoint ``λ = K⁻¹ ∂P/∂y``, and ``df/dh_i``. Compiled by
+:func:`.kernel.compiled_gradient`; numba is imported there, not here.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from dualarm_cli.trajectory import kernel as _k
+
+#: Power of h in each Hermite coordinate (q, q, v, v, a, a), as bspline.POWERS.
+_POWERS = (0, 0, 1, 1, 2, 2)
+#: Coordinates of dKu's columns: left knot (v, a), right knot (v, a).
+_DKU_COORDS = (2, 4, 3, 5)
+
+
+def _penalty_partials(u, hi, basis, order, limit, weight, dP_du):  # pragma: no cover
+    """Adds ``weight ·`` ∂P/∂u (6,) of one piece and joint to ``dP_du``; returns
+    ``weight ·`` ∂P/∂h (explicit part), P = Σ_k max(|x_k| − limit, 0)² of derivative
+    ``order`` (1 or 2) sampled with ``basis`` (6, K)."""
+    hp = np.empty(6)
+    dhp = np.empty(6)
+    for m in range(6):
+        e = _POWERS[m] - order
+        hp[m] = hi**e
+        dhp[m] = e * hi ** (e - 1)
+    gb = np.zeros(6)
+    for k in range(basis.shape[1]):
+        x = 0.0
+        for m in range(6):
+            x += u[m] * hp[m] * basis[m, k]
+        excess = abs(x) - limit
+        if excess > 0.0:
+            g = 2.0 * excess * (1.0 if x > 0 else -1.0)
+            for m in range(6):
+                gb[m] += g * basis[m, k]
+    dh = 0.0
+    for m in range(6):
+        dP_du[m] += weight * gb[m] * hp[m]
+        dh += gb[m] * u[m] * dhp[m]
+    return weight * dh
+
+
+def _value_gradient_rows(h, q, tables, scalars, program, grad):  # pragma: no cover
+    """df/dh (B, n) [1/s] of every row of ``h`` (B, n) into ``grad``; arguments as
+    :func:`.kernel._fitness_rows` (the rows' intervals must be finite and > 0)."""
+    B, n = h.shape
+    J = q.shape[1]
+    K = (tables.shape[1] - 9) // 2
+    K1 = tables[:, :6]
+    bv, ba = tables[:, 6 : 6 + K], tables[:, 6 + K : 6 + 2 * K]
+    vmax, amax = scalars[0], scalars[1]
+    w_t, w_j, w_v, w_a = scalars[2], scalars[3], scalars[4], scalars[5]
+    N = 2 * (n - 1)
+    inv_h = np.empty((4, n))
+    ab = np.empty((4, N))
+    dinv = np.empty(N)
+    y = np.empty((N, J))
+    lam = np.empty((N, J))
+    dKu = np.empty((n, J, 4))  # K′u at the left (v, a) and right (v, a) coordinates
+    dK = np.empty((6, 6))
+    u = np.empty(6)
+    dP_du = np.empty(6)
+    stack = np.empty(program.shape[0] + 1)
+    for b in range(B):
+        hb = h[b]
+        _k._assemble(hb, q, K1, inv_h, ab, y)
+        if not _k._cholesky(ab, dinv):
+            grad[b, :] = np.nan
+            continue
+        _k._solve(ab, dinv, y)
+        t_f = _k._pairwise_sum(hb, program, stack)
+        lam[:, :] = 0.0
+        for i in range(n):
+            hi = hb[i]
+            for m in range(6):
+                for c in range(6):
+                    e = _POWERS[m] + _POWERS[c] - 5
+                    dK[m, c] = K1[m, c] * e * hi ** (e - 1)
+            dS2 = 0.0
+            dP_dh = 0.0
+            for j in range(J):
+                u[0], u[1] = q[i, j], q[i + 1, j]
+                u[2] = y[2 * i - 2, j] if i > 0 else 0.0
+                u[4] = y[2 * i - 1, j] if i > 0 else 0.0
+                u[3] = y[2 * i, j] if i < n - 1 else 0.0
+                u[5] = y[2 * i + 1, j] if i < n - 1 else 0.0
+                dP_du[:] = 0.0
+                dP_dh += _penalty_partials(u, hi, bv, 1, vmax, w_v, dP_du)
+                dP_dh += _penalty_partials(u, hi, ba, 2, amax, w_a, dP_du)
+                for t in range(4):
+                    m = _DKU_COORDS[t]
+                    acc = 0.0
+                    for c in range(6):
+                        acc += dK[m, c] * u[c]
+                    dKu[i, j, t] = acc
+                for m in range(6):
+                    acc = 0.0
+                    for c in range(6):
+                        acc += dK[m, c] * u[c]
+                    dS2 += u[m] * acc
+                # ∂P/∂y: the right knot's (v, a) of piece i − 1 plus the left knot's of piece i.
+                if i > 0:
+                    lam[2 * i - 2, j] += dP_du[2]
+                    lam[2 * i - 1, j] += dP_du[4]
+                if i < n - 1:
+                    lam[2 * i, j] += dP_du[3]
+                    lam[2 * i + 1, j] += dP_du[5]
+            grad[b, i] = 2.0 * w_t * t_f + w_j * dS2 + dP_dh
+        _k._solve(ab, dinv, lam)  # the matrix is symmetric: the adjoint uses the same factor
+        for i in range(n):
+            adj = 0.0
+            for j in range(J):
+                if i > 0:
+                    adj += lam[2 * i - 2, j] * dKu[i, j, 0] + lam[2 * i - 1, j] * dKu[i, j, 1]
+                if i < n - 1:
+                    adj += lam[2 * i, j] * dKu[i, j, 2] + lam[2 * i + 1, j] * dKu[i, j, 3]
+            grad[b, i] -= adj
