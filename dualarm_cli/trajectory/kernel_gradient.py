@@ -21,17 +21,12 @@ _POWERS = (0, 0, 1, 1, 2, 2)
 _DKU_COORDS = (2, 4, 3, 5)
 
 
-def _penalty_partials(u, hi, basis, order, limit, weight, dP_du):  # pragma: no cover
-    """Adds ``weight ·`` ∂P/∂u (6,) of one piece and joint to ``dP_du``; returns
-    ``weight ·`` ∂P/∂h (explicit part), P = Σ_k max(|x_k| − limit, 0)² of derivative
-    ``order`` (1 or 2) sampled with ``basis`` (6, K)."""
-    hp = np.empty(6)
-    dhp = np.empty(6)
-    for m in range(6):
-        e = _POWERS[m] - order
-        hp[m] = hi**e
-        dhp[m] = e * hi ** (e - 1)
-    gb = np.zeros(6)
+def _penalty_partials(u, hp, dhp, basis, limit, weight, gb, dP_du):  # pragma: no cover
+    """Adds ``weight ·`` ∂P/∂u (6,) of one piece and joint to ``dP_du`` and returns
+    ``weight ·`` ∂P/∂h (explicit part), for P = Σ_k max(|x_k| − limit, 0)² with
+    ``x_k = Σ_m u_m hp_m basis[m, k]``; ``hp``, ``dhp`` (6,) are h^e and e h^(e − 1) of the
+    derivative's exponents e, ``gb`` (6,) scratch."""
+    gb[:] = 0.0
     for k in range(basis.shape[1]):
         x = 0.0
         for m in range(6):
@@ -46,6 +41,18 @@ def _penalty_partials(u, hi, basis, order, limit, weight, dP_du):  # pragma: no 
         dP_du[m] += weight * gb[m] * hp[m]
         dh += gb[m] * u[m] * dhp[m]
     return weight * dh
+
+
+def _powers(hi, order, hp, dhp):  # pragma: no cover
+    """h^e and e h^(e − 1) for e = POWERS − order, by multiplication (no pow calls)."""
+    inv = 1.0 / hi
+    for m in range(6):
+        e = _POWERS[m] - order
+        p = 1.0
+        for _ in range(abs(e)):
+            p = p * (hi if e > 0 else inv)
+        hp[m] = p
+        dhp[m] = e * p * inv
 
 
 def _value_gradient_rows(h, q, tables, scalars, program, grad):  # pragma: no cover
@@ -68,6 +75,7 @@ def _value_gradient_rows(h, q, tables, scalars, program, grad):  # pragma: no co
     dK = np.empty((6, 6))
     u = np.empty(6)
     dP_du = np.empty(6)
+    hv, dhv, hacc, dhacc, gb = np.empty(6), np.empty(6), np.empty(6), np.empty(6), np.empty(6)
     stack = np.empty(program.shape[0] + 1)
     for b in range(B):
         hb = h[b]
@@ -80,10 +88,16 @@ def _value_gradient_rows(h, q, tables, scalars, program, grad):  # pragma: no co
         lam[:, :] = 0.0
         for i in range(n):
             hi = hb[i]
+            _powers(hi, 1, hv, dhv)
+            _powers(hi, 2, hacc, dhacc)
+            inv = inv_h[0, i]
             for m in range(6):
                 for c in range(6):
-                    e = _POWERS[m] + _POWERS[c] - 5
-                    dK[m, c] = K1[m, c] * e * hi ** (e - 1)
+                    e = _POWERS[m] + _POWERS[c] - 5  # −5 … −1
+                    p = 1.0
+                    for _ in range(1 - e):  # h^(e − 1)
+                        p = p * inv
+                    dK[m, c] = K1[m, c] * e * p
             dS2 = 0.0
             dP_dh = 0.0
             for j in range(J):
@@ -93,8 +107,8 @@ def _value_gradient_rows(h, q, tables, scalars, program, grad):  # pragma: no co
                 u[3] = y[2 * i, j] if i < n - 1 else 0.0
                 u[5] = y[2 * i + 1, j] if i < n - 1 else 0.0
                 dP_du[:] = 0.0
-                dP_dh += _penalty_partials(u, hi, bv, 1, vmax, w_v, dP_du)
-                dP_dh += _penalty_partials(u, hi, ba, 2, amax, w_a, dP_du)
+                dP_dh += _penalty_partials(u, hv, dhv, bv, vmax, w_v, gb, dP_du)
+                dP_dh += _penalty_partials(u, hacc, dhacc, ba, amax, w_a, gb, dP_du)
                 for t in range(4):
                     m = _DKU_COORDS[t]
                     acc = 0.0
