@@ -26,7 +26,7 @@ import pandas as pd
 from scipy.interpolate import make_interp_spline
 
 from dualarm_cli.bench.optimize_scaling import first_call_rows, scaling_rows
-from dualarm_cli.config.optimize import OptimizerConfig, TrajectoryConfig
+from dualarm_cli.config.optimize import GradientConfig, OptimizerConfig, TrajectoryConfig
 from dualarm_cli.config.plan import PlanStageConfig
 from dualarm_cli.optimize.executor import ALGORITHMS
 from dualarm_cli.optimize.result import Bounds
@@ -45,6 +45,8 @@ PAPER_TIME = {
 #: Issue 13's targets.
 TARGET_BATCHED_PER_S, TARGET_BATCHED_RATIO, TARGET_SINGLE_PER_S = 100e3, 24.0, 20e3
 TARGET_TRIAL_S, TARGET_GRADIENT_S, BEST_KNOWN_F = 1.0, 0.3, 16.808
+#: Gradient settings that reach the best-known f from one start (the defaults: 4 and 300).
+SUGGESTED = {"starts": 1, "max_iterations": 1000}
 
 
 def scipy_fitness(h: np.ndarray, q: np.ndarray, cfg: TrajectoryConfig) -> float:
@@ -202,7 +204,27 @@ def trial_rows(fit, bounds: Bounds, repeats: int) -> list[dict]:
     close = f <= BEST_KNOWN_F * 1.001
     rows.append(
         _row(
-            "gradient: seconds per run",
+            "gradient (default settings): seconds per run",
+            t,
+            "s",
+            "improved trial",
+            improved_t,
+            t / improved_t,
+            f"target <= {TARGET_GRADIENT_S:g} s within 0.1 % of f = {BEST_KNOWN_F}: "
+            f"{verdict(close and t <= TARGET_GRADIENT_S)} (best fitness {f:.3f}, "
+            f"{'within' if close else 'not within'} 0.1 %); {grad[0].evaluations} evaluations",
+        )
+    )
+    # The same optimizer with one start and L-BFGS-B run to convergence (suggested defaults).
+    one = OptimizerConfig(gradient=GradientConfig(**SUGGESTED))
+    grad = [ALGORITHMS["gradient"](fit, bounds, one, None) for _ in range(min(repeats, 3))]
+    t = float(np.median([g.wall_time_s for g in grad]))
+    f = grad[0].best_fitness
+    close = f <= BEST_KNOWN_F * 1.001
+    rows.append(
+        _row(
+            f"gradient ({SUGGESTED['starts']} start, {SUGGESTED['max_iterations']} "
+            "iterations): seconds per run",
             t,
             "s",
             "improved trial",

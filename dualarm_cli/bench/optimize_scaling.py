@@ -89,47 +89,51 @@ def first_call_rows() -> list[dict]:
 
 
 def scaling_rows(repeats: int) -> list[dict]:
-    """Cost of one evaluation and of one improved trial against the waypoint count."""
+    """Cost of one evaluation and of one improved trial against the waypoint count.
+
+    The counts are measured in turn within each repeat, so that load drifts hit all alike.
+    """
     from dualarm_cli.pipeline.plan import compute_plan
 
     cfg = OptimizerConfig()
-    rows, eval_per_n, trial_per_n = [], {}, {}
+    lo, hi = cfg.interval_bounds_s
+    cases = {}
     for count in WAYPOINTS:
         n = count - 1
         q = compute_plan(PlanStageConfig(planner=PlannerConfig(n_steps=n))).waypoints.q_left
         fit = make_fitness(q, TrajectoryConfig())
-        lo, hi = cfg.interval_bounds_s
         bounds = Bounds.uniform(n, lo * 50 / n, hi * 50 / n)
         pop = bounds.sample(np.random.default_rng(0), 30)
         fit(pop)
-        times = []
-        for _ in range(max(repeats, 5)):
+        cases[count] = (fit, bounds, pop)
+    evals = {c: [] for c in WAYPOINTS}
+    trials = {c: [] for c in WAYPOINTS}
+    for r in range(repeats):
+        for count, (fit, bounds, pop) in cases.items():
             t0 = time.perf_counter()
             for _ in range(20):
                 fit(pop)
-            times.append((time.perf_counter() - t0) / 600)
-        eval_us = 1e6 * float(np.median(times))
-        trials = [improved(fit, bounds, cfg, np.random.default_rng(r)) for r in range(repeats)]
-        trial_s = float(np.median([t.wall_time_s for t in trials]))
-        eval_per_n[count], trial_per_n[count] = eval_us / n, trial_s / n
-        for label, value, unit, per_n in (
-            ("one evaluation (batch of 30)", eval_us, "us", eval_per_n),
-            ("one improved trial", trial_s, "s", trial_per_n),
-        ):
+            evals[count].append(1e6 * (time.perf_counter() - t0) / 600)
+            trials[count].append(improved(fit, bounds, cfg, np.random.default_rng(r)).wall_time_s)
+    rows = []
+    first = WAYPOINTS[0]
+    for label, unit, data in (
+        ("one evaluation (batch of 30)", "us", evals),
+        ("one improved trial", "s", trials),
+    ):
+        med = {c: float(np.median(v)) for c, v in data.items()}
+        for count in WAYPOINTS:
+            per_interval = (med[count] / (count - 1)) / (med[first] / (first - 1))
             rows.append(
                 {
                     "benchmark": f"{label}, {count} waypoints",
-                    "median": value,
+                    "median": med[count],
                     "unit": unit,
-                    "baseline": f"same, {WAYPOINTS[0]} waypoints",
-                    "baseline_median": np.nan,
-                    "ratio": np.nan,
-                    "note": f"per interval {per_n[count] / per_n[WAYPOINTS[0]]:.2f}x that of "
-                    f"{WAYPOINTS[0]} waypoints (1.00 = linear); box scaled by 50/{n}",
+                    "baseline": f"same, {first} waypoints",
+                    "baseline_median": med[first],
+                    "ratio": med[count] / med[first],
+                    "note": f"cost per interval {per_interval:.2f}x that at {first} waypoints "
+                    f"(1.00 = linear); interval box scaled by 50/{count - 1}",
                 }
             )
-    first = {r["benchmark"].split(",")[0]: r["median"] for r in rows[:2]}
-    for row in rows:
-        row["baseline_median"] = first[row["benchmark"].split(",")[0]]
-        row["ratio"] = row["median"] / row["baseline_median"]
     return rows
