@@ -73,6 +73,7 @@ def _value_gradient_rows(h, q, tables, scalars, program, grad):  # pragma: no co
     lam = np.empty((N, J))
     dKu = np.empty((n, J, 4))  # K′u at the left (v, a) and right (v, a) coordinates
     dK = np.empty((6, 6))
+    ip = np.empty(7)
     u = np.empty(6)
     dP_du = np.empty(6)
     hv, dhv, hacc, dhacc, gb = np.empty(6), np.empty(6), np.empty(6), np.empty(6), np.empty(6)
@@ -91,13 +92,13 @@ def _value_gradient_rows(h, q, tables, scalars, program, grad):  # pragma: no co
             _powers(hi, 1, hv, dhv)
             _powers(hi, 2, hacc, dhacc)
             inv = inv_h[0, i]
+            ip[0] = 1.0
+            for t in range(1, 7):
+                ip[t] = ip[t - 1] * inv  # h^−t
             for m in range(6):
                 for c in range(6):
                     e = _POWERS[m] + _POWERS[c] - 5  # −5 … −1
-                    p = 1.0
-                    for _ in range(1 - e):  # h^(e − 1)
-                        p = p * inv
-                    dK[m, c] = K1[m, c] * e * p
+                    dK[m, c] = K1[m, c] * e * ip[1 - e]  # K1 e h^(e − 1)
             dS2 = 0.0
             dP_dh = 0.0
             for j in range(J):
