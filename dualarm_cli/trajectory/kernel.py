@@ -325,5 +325,7 @@ def compiled_gradient():
         return None
     from dualarm_cli.trajectory import kernel_gradient as kg
 
-    kg._penalty_partials = _JIT(getattr(kg._penalty_partials, "py_func", kg._penalty_partials))
+    for name in ("_penalty_partials", "_powers"):
+        func = getattr(kg, name)
+        setattr(kg, name, _JIT(getattr(func, "py_func", func)))
     return _JIT(kg._value_gradient_rows)
