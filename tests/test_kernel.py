@@ -142,6 +142,10 @@ q = np.linspace(0, 1, 11)[:, None] * np.array([1.0, 0.5])
 fit = make_fitness(q, TrajectoryConfig())
 h = np.full((2, 10), 0.5)
 assert abs(fit(h)[0] - fit.parts_reference(h).total[0]) <= 1e-12 * fit(h)[0]
+# compiled from scratch here (no cache to hide an error), the gradient kernel too
+from dualarm_cli.trajectory.adjoint import value_and_gradient, value_and_gradient_reference
+g, ref = value_and_gradient(fit, h).gradient, value_and_gradient_reference(fit, h).gradient
+assert np.allclose(g, ref, rtol=1e-9, atol=1e-12 * abs(ref).max())
 print("ok")
 """
 
