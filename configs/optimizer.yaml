@@ -14,8 +14,8 @@ newton_mode: printed            # printed: x - f/f' (eq 12) | minimize: x - f'/f
 newton_step_s: 1.0e-6
 interval_bounds_s: [0.05, 1.0]
 gradient:
-  starts: 4
-  max_iterations: 300
+  starts: 1                     # one start run to convergence reaches the best known f
+  max_iterations: 1000
   tolerance: 1.0e-10
 cma:                            # CMA-ES (pycma), beyond the paper
   sigma0: 0.3                   # initial step in z, x = lo + (hi - lo)(1 + sin z)/2

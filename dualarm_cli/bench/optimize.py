@@ -25,22 +25,34 @@ import numpy as np
 import pandas as pd
 from scipy.interpolate import make_interp_spline
 
+from dualarm_cli import paper
 from dualarm_cli.bench.optimize_scaling import first_call_rows, scaling_rows
-from dualarm_cli.config.optimize import GradientConfig, OptimizerConfig, TrajectoryConfig
 from dualarm_cli.config.plan import PlanStageConfig
-from dualarm_cli.optimize.executor import ALGORITHMS
+from dualarm_cli.optimize.esga import esga, improved
+from dualarm_cli.optimize.gradient import gradient
+from dualarm_cli.optimize.params import GAParams, GradientParams
 from dualarm_cli.optimize.result import Bounds
+from dualarm_cli.optimize.sga import sga
 from dualarm_cli.trajectory.fitness import (
     GAUSS_NODES,
     GAUSS_WEIGHTS,
+    FitnessSettings,
     make_fitness,
     sample_fractions,
 )
 
+ALGORITHMS = {"improved": improved, "esga": esga, "sga": sga}
+
+
+def _paper_time(run: str) -> str:
+    lo, hi = paper.TABLES[run].time_range_s
+    return f"paper {lo:g}–{hi:g} s"
+
+
 PAPER_TIME = {
-    "improved": "paper 103.6–126.0 s",
-    "esga": "paper 26.0–29.7 s",
-    "sga": "paper 26.6–33.7 s",
+    "improved": _paper_time("improved"),
+    "esga": _paper_time("ESGA"),
+    "sga": _paper_time("SGA"),
 }
 #: Issue 13's targets.
 TARGET_BATCHED_PER_S, TARGET_BATCHED_RATIO, TARGET_SINGLE_PER_S = 100e3, 24.0, 20e3
@@ -49,7 +61,7 @@ TARGET_TRIAL_S, TARGET_GRADIENT_S, BEST_KNOWN_F = 1.0, 0.3, 16.808
 SUGGESTED = {"starts": 1, "max_iterations": 1000}
 
 
-def scipy_fitness(h: np.ndarray, q: np.ndarray, cfg: TrajectoryConfig) -> float:
+def scipy_fitness(h: np.ndarray, q: np.ndarray, cfg: FitnessSettings) -> float:
     """Eq (9) for one vector with scipy's B-spline (the one-at-a-time baseline)."""
     t = np.concatenate([[0.0], np.cumsum(h)])
     z = np.zeros(q.shape[1])
@@ -91,7 +103,7 @@ def _row(benchmark, median, unit, baseline="", base=np.nan, ratio=np.nan, note="
     }
 
 
-def fitness_rows(fit, q_moving, cfg: TrajectoryConfig, repeats: int) -> list[dict]:
+def fitness_rows(fit, q_moving, cfg: FitnessSettings, repeats: int) -> list[dict]:
     """Evaluations per second of the kernel and the NumPy reference against scipy."""
     pop = Bounds.uniform(fit.n_intervals, 0.05, 1.0).sample(np.random.default_rng(0), 30)
     fit(pop)  # compiled (or read from the on-disk cache) before timing
@@ -156,7 +168,7 @@ def fitness_rows(fit, q_moving, cfg: TrajectoryConfig, repeats: int) -> list[dic
 
 def trial_rows(fit, bounds: Bounds, repeats: int) -> list[dict]:
     """Seconds per trial at the paper's settings; the improved GA also on the NumPy path."""
-    cfg = OptimizerConfig()
+    cfg = GAParams()
     rows, budget, improved_t = [], None, np.nan
 
     def reference(pop):
@@ -198,7 +210,7 @@ def trial_rows(fit, bounds: Bounds, repeats: int) -> list[dict]:
                 f"{int(np.median([x.evaluations for x in res]))} evaluations; {PAPER_TIME[name]}",
             )
         )
-    grad = [ALGORITHMS["gradient"](fit, bounds, cfg, None) for _ in range(min(repeats, 3))]
+    grad = [gradient(fit, bounds, GradientParams(), None) for _ in range(min(repeats, 3))]
     t = float(np.median([g.wall_time_s for g in grad]))
     f = grad[0].best_fitness
     close = f <= BEST_KNOWN_F * 1.001
@@ -216,8 +228,8 @@ def trial_rows(fit, bounds: Bounds, repeats: int) -> list[dict]:
         )
     )
     # The same optimizer with one start and L-BFGS-B run to convergence (suggested defaults).
-    one = OptimizerConfig(gradient=GradientConfig(**SUGGESTED))
-    grad = [ALGORITHMS["gradient"](fit, bounds, one, None) for _ in range(min(repeats, 3))]
+    one = GradientParams(**SUGGESTED)
+    grad = [gradient(fit, bounds, one, None) for _ in range(min(repeats, 3))]
     t = float(np.median([g.wall_time_s for g in grad]))
     f = grad[0].best_fitness
     close = f <= BEST_KNOWN_F * 1.001
@@ -278,7 +290,7 @@ def run(repeats: int) -> pd.DataFrame:
     from dualarm_cli.pipeline.plan import compute_plan
 
     q = compute_plan(PlanStageConfig()).waypoints.q_left
-    tcfg = TrajectoryConfig()
+    tcfg = FitnessSettings()
     fit = make_fitness(q, tcfg)
     bounds = Bounds.uniform(50, 0.05, 1.0)
     rows = [

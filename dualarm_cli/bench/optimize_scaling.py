@@ -21,11 +21,12 @@ import time
 
 import numpy as np
 
-from dualarm_cli.config.optimize import OptimizerConfig, TrajectoryConfig
+from dualarm_cli import paper
 from dualarm_cli.config.plan import PlannerConfig, PlanStageConfig
 from dualarm_cli.optimize.esga import improved
+from dualarm_cli.optimize.params import GAParams
 from dualarm_cli.optimize.result import Bounds
-from dualarm_cli.trajectory.fitness import make_fitness
+from dualarm_cli.trajectory.fitness import FitnessSettings, make_fitness
 
 WAYPOINTS = (51, 101, 201, 401)
 
@@ -34,9 +35,8 @@ import time
 t0 = time.perf_counter()
 import numpy as np
 from dualarm_cli.trajectory.fitness import make_fitness
-from dualarm_cli.config.optimize import TrajectoryConfig
 q = np.linspace(0.0, 1.0, 51)[:, None] * np.array([1.0, -0.5, 0.3])
-fit = make_fitness(q, TrajectoryConfig())
+fit = make_fitness(q)
 t1 = time.perf_counter()
 fit(np.full((30, 50), 0.3))
 print(t1 - t0, time.perf_counter() - t1)
@@ -95,13 +95,13 @@ def scaling_rows(repeats: int) -> list[dict]:
     """
     from dualarm_cli.pipeline.plan import compute_plan
 
-    cfg = OptimizerConfig()
-    lo, hi = cfg.interval_bounds_s
+    cfg = GAParams()
+    lo, hi = paper.INTERVAL_BOUNDS_S
     cases = {}
     for count in WAYPOINTS:
         n = count - 1
         q = compute_plan(PlanStageConfig(planner=PlannerConfig(n_steps=n))).waypoints.q_left
-        fit = make_fitness(q, TrajectoryConfig())
+        fit = make_fitness(q, FitnessSettings())
         bounds = Bounds.uniform(n, lo * 50 / n, hi * 50 / n)
         pop = bounds.sample(np.random.default_rng(0), 30)
         fit(pop)

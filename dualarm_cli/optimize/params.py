@@ -108,8 +108,8 @@ class GradientParams(_FromMapping):
         tolerance: L-BFGS-B ``ftol`` (relative).
     """
 
-    starts: int = 4
-    max_iterations: int = 300
+    starts: int = 1
+    max_iterations: int = 1000
     tolerance: float = 1e-10
 
 
