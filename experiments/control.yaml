@@ -18,16 +18,20 @@ runs:
   - {name: computed_torque, controller: computed_torque, label: "computed torque"}
   - {name: pd_matched, controller: pd, pd_gains: blf_linear,
      label: "PD with the proposed law's linear gains + g(q)"}
+  - {name: blf_fair, controller: blf, gains: fair,   # K_f = PD's inertia, k2 = 20, k1 + s = 5
+     label: "proposed at the tuned PD's linear gains + g(q)"}
   - {name: blf_as_printed, controller: blf, gravity_compensation: false, required: false,
      label: "proposed, as printed (no gravity model)"}
   - {name: pd_no_gravity, controller: pd, gravity_compensation: false, required: false,
      label: "PD without gravity model"}
+  - {name: blf_fair_no_gravity, controller: blf, gains: fair, gravity_compensation: false,
+     required: false, label: "proposed at the PD's linear gains, no gravity model"}
 baseline_run: pd
 proposed_run: blf
 model_based_run: computed_torque
 robustness:
   enabled: true
-  runs: [pd, pd_matched, blf, computed_torque]
+  runs: [pd, pd_matched, blf, blf_fair, computed_torque]
   disturbance:             # tau_d = a sin(w t) + b [t >= t_step]; 5 % of each torque limit
     sine_amplitude_nm: [16.0, 16.0, 8.8, 8.8, 5.5, 2.0, 2.0]
     sine_frequency_rad_s: 2.0

@@ -30,13 +30,27 @@ box:
   settle_s: 0.5                         # box settles on the support, arms held, before t = 0
   load_ramp_start_s: 1.0                # the controllers take up their share of the box
   load_ramp_s: 2.0                      # smoothly from 1 s to 3 s; the lift starts at 4 s
-runs:                                   # box_model: none | half_at_grasp | half_at_centre
+  estimate:                             # box_model: estimated (mass unknown to the controllers)
+    lift_start_s: 0.1                   # raise both flanges 6 mm off the support, with a
+    lift_s: 0.4                         # vertical integral force that takes up the load ...
+    lift_height_m: 0.006
+    integral_rate_rad_s: 6.0
+    measure_start_s: 2.4                # ... weigh it from the mean torques (least squares) ...
+    measure_s: 0.5
+    feed_s: 0.7                         # ... and hand it to the gravity model by 3.6 s
+runs:                                   # box_model: none | half_at_grasp | half_at_centre | estimated
   - {name: blf, controller: blf, box_model: half_at_grasp,
      label: "proposed (BLF-PD), half box"}
   - {name: pd, controller: pd, box_model: half_at_grasp,
      label: "PD (pole placement), half box"}
+  - {name: blf_fair, controller: blf, gains: fair, box_model: half_at_grasp,
+     label: "proposed at the tuned PD's linear gains, half box"}
   - {name: blf_box_unknown, controller: blf, box_model: none, required: false,
      label: "proposed, box unknown"}
+  - {name: blf_fair_box_unknown, controller: blf, gains: fair, box_model: none,
+     required: false, label: "proposed at PD's linear gains, box unknown"}
+  - {name: blf_fair_box_estimated, controller: blf, gains: fair, box_model: estimated,
+     required: false, label: "proposed at PD's linear gains, box weighed"}
   - {name: pd_box_unknown, controller: pd, box_model: none, required: false,
      label: "PD, box unknown"}
   - {name: computed_torque, controller: computed_torque, box_model: half_at_grasp,

@@ -9,7 +9,7 @@ names are unique and that every field naming a run names one.
 from __future__ import annotations
 
 from collections.abc import Iterable
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 from pydantic import AfterValidator, Field, model_validator
 
@@ -46,6 +46,12 @@ class BaseRunConfig(StrictModel):
         description="Passed to a plug-in controller's factory as its second argument.",
     )
     gravity_compensation: bool = Field(True, description="Add Pinocchio's g(q) (blf, pd).")
+    gains: Literal["configured", "fair"] = Field(
+        "configured",
+        description="blf only: controllers.blf as configured (the paper's §6 gains by "
+        "default), or 'fair': K_f, k2, k1 mapped so the law's linear part equals the tuned "
+        "PD's (dualarm_cli.control.fair_gains).",
+    )
     required: bool = Field(True, description="The stage fails (exit 2) if this run blows up.")
     label: str | None = Field(None, max_length=80, description="Legend text; default the name.")
 
@@ -60,6 +66,13 @@ class BaseRunConfig(StrictModel):
                 "computed_torque always uses the full model, gravity included",
                 "controller",
                 "gravity_compensation",
+            )
+        if self.gains == "fair" and self.controller != "blf":
+            raise CrossFieldError(
+                f"gains 'fair' maps the tuned PD onto the barrier law; it applies to "
+                f"controller 'blf' only, not {self.controller!r}",
+                "gains",
+                "controller",
             )
         if self.is_builtin and self.settings:
             raise CrossFieldError(
@@ -102,6 +115,18 @@ def check_runs(runs: Iterable[BaseRunConfig], refs: dict[str, str | None]) -> di
                 f"{field} {value!r} is not a run; runs are: {', '.join(names)}", field, "runs"
             )
     return by_name
+
+
+def check_fair_gains(runs: Iterable[BaseRunConfig], pd_tuning: str) -> None:
+    """A fair-gains run needs the PD's design inertia, which only pole placement gives."""
+    fair = [r.name for r in runs if r.gains == "fair"]
+    if fair and pd_tuning != "pole_placement":
+        raise CrossFieldError(
+            f"runs {fair} use gains 'fair' (K_f = the PD's design inertia), which needs "
+            f"controllers.pd.tuning 'pole_placement', not {pd_tuning!r}",
+            "runs",
+            "controllers.pd.tuning",
+        )
 
 
 def check_proposed(by_name: dict[str, BaseRunConfig], proposed_run: str) -> None:

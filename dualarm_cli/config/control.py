@@ -19,6 +19,7 @@ from dualarm_cli.config.common import (
     BaseRunConfig,
     RunName,
     check_control_period,
+    check_fair_gains,
     check_proposed,
     check_runs,
 )
@@ -262,7 +263,9 @@ class RobustnessConfig(StrictModel):
     """Cases beyond the paper, each run for the listed runs."""
 
     enabled: bool = True
-    runs: list[RunName] = Field(["pd", "pd_matched", "blf", "computed_torque"], min_length=1)
+    runs: list[RunName] = Field(
+        ["pd", "pd_matched", "blf", "blf_fair", "computed_torque"], min_length=1
+    )
     disturbance: DisturbanceConfig = DisturbanceConfig()
     payload: PayloadConfig = PayloadConfig()
     noise: NoiseConfig = NoiseConfig()
@@ -280,6 +283,12 @@ def _default_runs() -> list[RunConfig]:
             label="PD with the proposed law's linear gains + g(q)",
         ),
         RunConfig(
+            name="blf_fair",
+            controller="blf",
+            gains="fair",
+            label="proposed at the tuned PD's linear gains + g(q)",
+        ),
+        RunConfig(
             name="blf_as_printed",
             controller="blf",
             gravity_compensation=False,
@@ -292,6 +301,14 @@ def _default_runs() -> list[RunConfig]:
             gravity_compensation=False,
             required=False,
             label="PD without gravity model",
+        ),
+        RunConfig(
+            name="blf_fair_no_gravity",
+            controller="blf",
+            gains="fair",
+            gravity_compensation=False,
+            required=False,
+            label="proposed at the PD's linear gains, no gravity model",
         ),
     ]
 
@@ -316,6 +333,7 @@ class ControlStageConfig(StrictModel):
         fields = ("baseline_run", "proposed_run", "model_based_run")
         by_name = check_runs(self.runs, {f: getattr(self, f) for f in fields})
         check_proposed(by_name, self.proposed_run)
+        check_fair_gains(self.runs, self.controllers.pd.tuning)
         names = list(by_name)
         unknown = [r for r in self.robustness.runs if r not in by_name]
         if unknown:

@@ -21,6 +21,7 @@ from dualarm_cli.config.common import (
     BaseRunConfig,
     RunName,
     check_control_period,
+    check_fair_gains,
     check_proposed,
     check_runs,
 )
@@ -29,7 +30,7 @@ from dualarm_cli.config.optimize import OptimizerConfig, TrajectoryConfig
 from dualarm_cli.config.plan import PlannerConfig
 from dualarm_cli.config.robot import RobotConfig
 
-BoxModelName = Literal["none", "half_at_grasp", "half_at_centre"]
+BoxModelName = Literal["none", "half_at_grasp", "half_at_centre", "estimated"]
 
 
 class MotionConfig(StrictModel):
@@ -150,6 +151,44 @@ class GraspConfig(StrictModel):
         return self
 
 
+class EstimatorConfig(StrictModel):
+    """``box_model: estimated``: the arms weigh the box during the hold, then model it
+    (:mod:`dualarm_cli.control.load_estimate`); the box's mass is known to no controller."""
+
+    lift_start_s: float = Field(0.1, ge=0, le=600, description="Lift-off ramp starts [s].")
+    lift_s: float = Field(0.4, gt=0, le=60, description="Duration of the lift-off ramp [s].")
+    lift_height_m: float = Field(
+        0.006, gt=0, le=0.05, description="Flange rise while weighing [m]."
+    )
+    integral_rate_rad_s: float = Field(
+        6.0, gt=0, le=20, description="ω_i of the weighing's integral k_I = K_zz ω_i [rad/s]."
+    )
+    measure_start_s: float = Field(2.4, ge=0, le=600, description="Torques averaged from [s].")
+    measure_s: float = Field(0.5, gt=0, le=60, description="Averaging window [s].")
+    feed_s: float = Field(0.7, gt=0, le=60, description="Hand-over to the model [s].")
+
+    @model_validator(mode="after")
+    def _ordered(self) -> EstimatorConfig:
+        if self.lift_start_s + self.lift_s > self.measure_start_s:
+            raise CrossFieldError(
+                f"the weighing starts at measure_start_s = {self.measure_start_s:g} s, before "
+                f"the lift-off ramp ends at {self.lift_start_s + self.lift_s:g} s",
+                "measure_start_s",
+                "lift_start_s",
+                "lift_s",
+            )
+        return self
+
+    @property
+    def end_s(self) -> float:
+        return self.measure_start_s + self.measure_s + self.feed_s
+
+    def to_timing(self):
+        from dualarm_cli.control.load_estimate import EstimatorTiming
+
+        return EstimatorTiming(**self.model_dump())
+
+
 class BoxConfig(StrictModel):
     """The box (paper §6: 10 kg) and how the controllers take up its weight."""
 
@@ -163,6 +202,7 @@ class BoxConfig(StrictModel):
     load_ramp_s: float = Field(
         2.0, ge=0, le=600, description="Duration of the fade-in [s]; 0: a step at the start."
     )
+    estimate: EstimatorConfig = EstimatorConfig()
 
 
 class TransportRunConfig(BaseRunConfig):
@@ -213,11 +253,33 @@ def _default_runs() -> list[TransportRunConfig]:
         TransportRunConfig(name="blf", controller="blf", label="proposed (BLF-PD), half box"),
         TransportRunConfig(name="pd", controller="pd", label="PD (pole placement), half box"),
         TransportRunConfig(
+            name="blf_fair",
+            controller="blf",
+            gains="fair",
+            label="proposed at the tuned PD's linear gains, half box",
+        ),
+        TransportRunConfig(
             name="blf_box_unknown",
             controller="blf",
             box_model="none",
             required=False,
             label="proposed, box unknown",
+        ),
+        TransportRunConfig(
+            name="blf_fair_box_unknown",
+            controller="blf",
+            gains="fair",
+            box_model="none",
+            required=False,
+            label="proposed at PD's linear gains, box unknown",
+        ),
+        TransportRunConfig(
+            name="blf_fair_box_estimated",
+            controller="blf",
+            gains="fair",
+            box_model="estimated",
+            required=False,
+            label="proposed at PD's linear gains, box weighed",
         ),
         TransportRunConfig(
             name="pd_box_unknown",
@@ -262,6 +324,7 @@ class TransportStageConfig(StrictModel):
             "render.run": self.render.run,
         }
         check_proposed(check_runs(self.runs, refs), self.proposed_run)
+        check_fair_gains(self.runs, self.controllers.pd.tuning)
         ramp_end = self.box.load_ramp_start_s + self.box.load_ramp_s
         if ramp_end > self.motion.hold_before_s + 1e-12:
             raise CrossFieldError(
@@ -269,6 +332,14 @@ class TransportStageConfig(StrictModel):
                 f"motion.hold_before_s = {self.motion.hold_before_s:g} s",
                 "box.load_ramp_s",
                 "box.load_ramp_start_s",
+                "motion.hold_before_s",
+            )
+        estimated = [r.name for r in self.runs if r.box_model == "estimated"]
+        if estimated and self.box.estimate.end_s > self.motion.hold_before_s + 1e-12:
+            raise CrossFieldError(
+                f"runs {estimated} weigh the box until {self.box.estimate.end_s:g} s, after "
+                f"the lift starts at motion.hold_before_s = {self.motion.hold_before_s:g} s",
+                "box.estimate",
                 "motion.hold_before_s",
             )
         if self.grasp.weld_timeconst_s < 2 * self.simulation.timestep_s - 1e-15:

@@ -21,6 +21,7 @@ from dualarm_cli import registry
 from dualarm_cli.config.common import BaseRunConfig
 from dualarm_cli.config.control import ControllersConfig, PDConfig
 from dualarm_cli.control.base import JointController
+from dualarm_cli.control.fair_gains import fair_gains
 from dualarm_cli.control.pd import PDGains, tune_pd
 from dualarm_cli.control.plugin import ControllerContext
 from dualarm_cli.control.reference import ErrorBounds, JointReference
@@ -115,7 +116,14 @@ def make_context(
     control_dt_s: float,
     pd_gains: PDGains,
 ) -> ControllerContext:
-    """The context of one run on one slot of ``len(arms)`` arms (joints in arm order)."""
+    """The context of one run on one slot of ``len(arms)`` arms (joints in arm order).
+
+    A run with ``gains: fair`` gets the barrier PD's gains mapped from ``pd_gains``
+    (:func:`~dualarm_cli.control.fair_gains.fair_gains`) on these ``bounds``.
+    """
+    blf_gains = controllers.blf.to_gains(len(arms))
+    if run.gains == "fair":
+        blf_gains = fair_gains(blf_gains, pd_gains, bounds)
     return ControllerContext(
         run_name=run.name,
         arms=tuple(arms),
@@ -126,7 +134,7 @@ def make_context(
         reference=reference,
         bounds=bounds,
         tau_max=np.concatenate([a.limits.tau_max for a in arms]),
-        blf_gains=controllers.blf.to_gains(len(arms)),
+        blf_gains=blf_gains,
         pd_gains=pd_gains,
         computed_torque=controllers.computed_torque.to_gains(),
     )

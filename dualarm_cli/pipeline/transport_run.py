@@ -16,6 +16,7 @@ import numpy as np
 
 from dualarm_cli.config.transport import TransportRunConfig, TransportStageConfig
 from dualarm_cli.control import ErrorBounds, JointController, JointReference, PDGains
+from dualarm_cli.control.load_estimate import LoadEstimator
 from dualarm_cli.control.load_ramp import LoadRamp
 from dualarm_cli.pipeline import controllers
 from dualarm_cli.pipeline.controllers import BoxModels
@@ -50,8 +51,9 @@ def _concat(gains: list[PDGains]) -> PDGains:
 
 def _models(setup: TransportSetup, scene: TransportScene, box_model: str) -> BoxModels:
     bare = {"left": setup.dual.left, "right": setup.dual.right}
+    known = "none" if box_model == "estimated" else box_model  # weighed during the run
     return controllers.box_models(
-        bare, box_model, scene.box_mass_kg, scene.T_flange_box, scene.box_inertia_kgm2
+        bare, known, scene.box_mass_kg, scene.T_flange_box, scene.box_inertia_kgm2
     )
 
 
@@ -93,7 +95,10 @@ def build_controller(
     )
     ctrl = controllers.build_controller(run, context)
     box = cfg.box
-    if run.gravity_compensation and run.box_model != "none":
+    if run.box_model == "estimated":
+        arms = [models.bare[s] for s in sides]
+        ctrl = LoadEstimator(ctrl, arms, context.pd_gains.kp, box.estimate.to_timing())
+    elif run.gravity_compensation and run.box_model != "none":
         ctrl = LoadRamp(ctrl, loaded, bare, box.load_ramp_start_s, box.load_ramp_s)
     return ctrl, gains
 
@@ -191,6 +196,17 @@ def run_transport(setup: TransportSetup, run: TransportRunConfig) -> RunOutcome:
             states.ctrl[0, scene.index.arms[side].actuators] = arms[side].tau[0]
     trace = replay(scene.model, scene.index, states, scene.data.eq_active.copy())
     pd_gains = gains if run.controller == "pd" else None  # the summary lists PD's gains
+    estimates = [e for e in (getattr(task.controller, "estimate", None) for task in tasks) if e]
     return RunOutcome(
-        run, t, arms, states, trace, failure, kind, t_fail, result.real_time_factor, pd_gains
+        run,
+        t,
+        arms,
+        states,
+        trace,
+        failure,
+        kind,
+        t_fail,
+        result.real_time_factor,
+        pd_gains,
+        tuple(estimates),
     )

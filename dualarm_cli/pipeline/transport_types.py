@@ -12,6 +12,7 @@ from typing import NamedTuple
 import numpy as np
 
 from dualarm_cli.config.transport import TransportRunConfig, TransportStageConfig
+from dualarm_cli.control.load_estimate import LoadEstimate
 from dualarm_cli.control.pd import PDGains
 from dualarm_cli.control.reference import ErrorBounds, JointReference
 from dualarm_cli.planning.timeline import DualReference
@@ -90,6 +91,8 @@ class RunOutcome(NamedTuple):
         failure_kind, failure_time_s: Kind (``barrier``, ``joint_limit``, …) and time [s].
         real_time_factor: Simulated over wall time of the loop (rendering excluded).
         pd_gains: The PD gains used per arm (pd runs), else ``None``.
+        load_estimates: ``box_model: estimated``: what each slot's estimator weighed
+            (:class:`~dualarm_cli.control.load_estimate.LoadEstimate`, one per slot).
     """
 
     run: TransportRunConfig
@@ -102,6 +105,14 @@ class RunOutcome(NamedTuple):
     failure_time_s: float
     real_time_factor: float
     pd_gains: dict[str, PDGains] | None
+    load_estimates: tuple[LoadEstimate, ...] = ()
+
+    @property
+    def estimated_mass_kg(self) -> float:
+        """The weighed box mass [kg] (the slots' shares added), NaN when not weighed."""
+        if not self.load_estimates:
+            return float("nan")
+        return float(sum(e.mass_kg for e in self.load_estimates))
 
     @property
     def completed(self) -> bool:
