@@ -22,10 +22,11 @@ from dualarm_cli.control import JointController, PDGains, sinusoid_reference
 from dualarm_cli.control.blf_pd import barrier_rate
 from dualarm_cli.control.metrics import errors, tracking_metrics
 from dualarm_cli.errors import SimulationError
-from dualarm_cli.io import open_run
+from dualarm_cli.io import markdown_table, open_run
 from dualarm_cli.pipeline import control_tables as tables
 from dualarm_cli.pipeline import controllers
 from dualarm_cli.pipeline.control_types import Case, ControlResult, ControlSetup, RunOutcome
+from dualarm_cli.pipeline.outcome import label_stopped
 from dualarm_cli.report.progress import progress_bar
 from dualarm_cli.robot.model import NQ, Arm, resolve_model_file
 from dualarm_cli.sim import (
@@ -223,19 +224,29 @@ def n_runs(cfg: ControlStageConfig) -> int:
     return len(cfg.runs) + extra
 
 
+#: Columns of a stopped run that hold values measured only up to the stop (issue 12 item 4).
+UNTIL_STOP = ("max_abs_e1_rad", "rms_e1_rad", "max_abs_e2_rad_s", "min_barrier_margin_rad")
+
+
+def _write_labelled(run_dir, name: str, df) -> None:
+    """The CSV as measured (with its ``outcome`` column); the markdown names every stop."""
+    run_dir.write_table(name, df, markdown=False)
+    run_dir.write_text(f"{name}.md", markdown_table(label_stopped(df, UNTIL_STOP), ".4g"))
+
+
 def write_outputs(run_dir, res: ControlResult) -> dict:
     """Tables, figures, time series and summary into an open run folder."""
     from dualarm_cli.report import control_figures as figs
 
     setup, cfg = res.setup, res.setup.cfg
     labels = {r.name: r.label or r.name for r in cfg.runs}
-    run_dir.write_table("tracking", tables.tracking_table(res, labels), floatfmt=".4g")
+    _write_labelled(run_dir, "tracking", tables.tracking_table(res, labels))
     run_dir.write_table(
         "tracking_per_joint", tables.per_joint_table(res.nominal.values()), markdown=False
     )
     if res.robustness:
         rows = list(res.nominal[n] for n in cfg.robustness.runs) + res.robustness
-        run_dir.write_table("robustness", tables.robustness_table(rows), floatfmt=".4g")
+        _write_labelled(run_dir, "robustness", tables.robustness_table(rows))
     gains = cfg.controllers.blf.to_gains()
     run_dir.write_table("stability", tables.stability_table(setup, gains), floatfmt=".4g")
     run_dir.write_table("gravity", tables.gravity_table(setup, gains, res.nominal), floatfmt=".4g")
@@ -246,6 +257,10 @@ def write_outputs(run_dir, res: ControlResult) -> dict:
             tables.timeseries(out, setup.reference, every),
             markdown=False,
         )
+
+    for name, out in res.nominal.items():  # a figure of a stopped run names the stop
+        if not out.completed:
+            labels[name] += f" — stopped: {tables.run_outcome(out)}"
 
     def err(name):
         out = res.nominal[name]

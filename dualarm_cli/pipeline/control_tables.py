@@ -14,8 +14,10 @@ import pandas as pd
 
 from dualarm_cli.control.blf_pd import BLFGains, barrier_rate
 from dualarm_cli.control.discrete_stability import scan
+from dualarm_cli.control.fair_gains import fair_gains
 from dualarm_cli.control.metrics import errors, headline
 from dualarm_cli.pipeline.control_types import ControlResult, ControlSetup, RunOutcome
+from dualarm_cli.pipeline.outcome import outcome
 from dualarm_cli.robot.model import NQ, Arm
 
 JOINTS = [f"j{i}" for i in range(1, NQ + 1)]
@@ -33,7 +35,13 @@ def _row(out: RunOutcome) -> dict[str, Any]:
         "simulated_s": round(float(out.log.t[-1]) if len(out.log.t) else 0.0, 3),
         "real_time_factor": round(out.real_time_factor, 1),
         "failure": out.failure,
+        "outcome": run_outcome(out),
     }
+
+
+def run_outcome(out: RunOutcome) -> str:
+    """``ok`` or the stop named with its reason, time and joint (issue 12 item 4)."""
+    return outcome(out.failure_kind, out.failure_time_s, out.failure_joint)
 
 
 def tracking_table(res: ControlResult, labels: dict[str, str]) -> pd.DataFrame:
@@ -163,6 +171,7 @@ def summary(res: ControlResult, labels: dict[str, str]) -> dict[str, Any]:
         h = headline(out.metrics)
         runs[name] = {
             "status": _status(out),
+            "outcome": run_outcome(out),
             **{k: round(h[k], 6) for k in keep},
             "real_time_factor": round(out.real_time_factor, 1),
         }
@@ -170,6 +179,7 @@ def summary(res: ControlResult, labels: dict[str, str]) -> dict[str, Any]:
     for o in res.robustness:
         robust.setdefault(o.case, {})[o.run] = {
             "status": _status(o),
+            "outcome": run_outcome(o),
             "max_abs_e1_rad": round(float(o.metrics.max_abs_e1.max()), 6),
             "min_barrier_margin_rad": round(float(o.metrics.min_margin.min()), 6),
         }
@@ -188,5 +198,60 @@ def summary(res: ControlResult, labels: dict[str, str]) -> dict[str, Any]:
             "kp_nm_rad": res.setup.pd_gains.kp.round(3).tolist(),
             "kd_nms_rad": res.setup.pd_gains.kd.round(3).tolist(),
         },
+        "fair_gains": fair_gains_comparison(res),
         "failures": failures,
     }
+
+
+def _entry(o: RunOutcome) -> dict[str, Any]:
+    return {
+        "outcome": run_outcome(o),
+        "max_abs_e1_rad": round(float(o.metrics.max_abs_e1.max()), 6),
+        "min_barrier_margin_rad": round(float(o.metrics.min_margin.min()), 6),
+    }
+
+
+def _winner(entries: dict[str, dict[str, Any]]) -> str:
+    """The run that finished inside the bounds with the smallest max |e1| (``none``)."""
+    held = {n: e for n, e in entries.items() if e["outcome"] == "ok"}
+    held = {n: e for n, e in held.items() if e["min_barrier_margin_rad"] > 0}
+    return min(held, key=lambda n: held[n]["max_abs_e1_rad"]) if held else "none"
+
+
+def fair_gains_comparison(res: ControlResult) -> dict[str, Any]:
+    """Each ``gains: fair`` run against the tuned PD and the law at its configured gains
+    (same gravity setting) in every case both ran: max |e1|, margin, outcome, winner."""
+    setup, cfg = res.setup, res.setup.cfg
+    out: dict[str, Any] = {}
+    for fair in (r for r in cfg.runs if r.gains == "fair"):
+        peers = {"fair": fair.name}
+        for role, pick in (
+            ("pd", lambda r: r.controller == "pd" and r.pd_gains == "tuned"),
+            ("paper_gains", lambda r: r.controller == "blf" and r.gains == "configured"),
+        ):
+            same = [
+                r
+                for r in cfg.runs
+                if pick(r) and r.gravity_compensation == fair.gravity_compensation
+            ]
+            if same:
+                peers[role] = same[0].name
+        cases = {"nominal": {n: _entry(res.nominal[n]) for n in peers.values()}}
+        for o in res.robustness:
+            if o.run in peers.values():
+                cases.setdefault(o.case, {})[o.run] = _entry(o)
+        for entries in cases.values():
+            entries["winner"] = _winner(entries)
+        gains = fair_gains(cfg.controllers.blf.to_gains(), setup.pd_gains, setup.bounds)
+        out[fair.name] = {
+            "peers": peers,
+            "mapping": "K_f = PD design inertia, k2 = K_d / K_f, k1 = K_p / K_d - mean(s)",
+            "gains": {
+                "kf_kgm2": np.round(gains.kf, 4).tolist(),
+                "k2_1_s": np.round(gains.k2, 4).tolist(),
+                "k1_1_s": np.round(gains.k1, 4).tolist(),
+            },
+            "cases": cases,
+            "fair_wins_in": [c for c, e in cases.items() if e["winner"] == fair.name],
+        }
+    return out

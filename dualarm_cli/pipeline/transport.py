@@ -31,6 +31,7 @@ from dualarm_cli.pipeline import transport_tables as tables
 from dualarm_cli.pipeline.master_csv import check_master_csv
 from dualarm_cli.pipeline.transport_run import build_tasks, run_transport, scene_for
 from dualarm_cli.pipeline.transport_types import MasterTiming, TransportResult, TransportSetup
+from dualarm_cli.pipeline.transport_verdicts import verdicts
 from dualarm_cli.planning.timeline import dual_reference
 from dualarm_cli.report.progress import progress_bar
 from dualarm_cli.robot.dual import DualArm, build_dual_arm
@@ -281,6 +282,9 @@ def write_outputs(run_dir, res: TransportResult) -> dict:
             f"timeseries/{name}", tables.timeseries(setup, out, every), markdown=False
         )
         run_dir.write_table(f"timeseries/{name}_box", tables.box_series(out), markdown=False)
+    for name, out in res.outcomes.items():  # a figure of a stopped run names the stop
+        if not out.completed:
+            labels[name] += f" — stopped: {tables.run_outcome(out)}"
     ref = setup.reference
     motion = (ref.motion_start_s, ref.motion_end_s)
     for name, fig_name in ((cfg.proposed_run, "figure_10"), (cfg.baseline_run, "figure_10_pd")):
@@ -300,6 +304,7 @@ def write_outputs(run_dir, res: TransportResult) -> dict:
     if rendering not in ("ok", "disabled"):
         log.warning("Figure 9 and transport.gif not written: %s", rendering)
     summary = tables.summary(setup, res.outcomes, labels, rendering)
+    summary.update(verdicts(setup, res.outcomes))
     run_dir.write_json("summary.json", summary)
     return summary
 

@@ -16,6 +16,7 @@ import pandas as pd
 from dualarm_cli import paper
 from dualarm_cli.control.reference import barrier_margin
 from dualarm_cli.io import markdown_table
+from dualarm_cli.pipeline.outcome import label_stopped, outcome
 from dualarm_cli.pipeline.transport_types import RunOutcome, TransportSetup
 from dualarm_cli.robot.model import NQ
 from dualarm_cli.sim.dual_scene import SIDES
@@ -102,6 +103,12 @@ def _status(out: RunOutcome) -> str:
     return "ok" if out.completed else f"failed ({out.failure_kind})"
 
 
+def run_outcome(out: RunOutcome) -> str:
+    """``ok`` or the stop with its reason, time and arm/joint (issue 12 item 4)."""
+    where = out.failure.rsplit(" = ", 1)[-1] if " = " in out.failure else None
+    return outcome(out.failure_kind, out.failure_time_s, where)
+
+
 def transport_table(
     setup: TransportSetup, outcomes: dict[str, RunOutcome], labels: dict[str, str]
 ) -> pd.DataFrame:
@@ -116,6 +123,7 @@ def transport_table(
                 "label": labels[name],
                 "arm": side,
                 "status": _status(out),
+                "outcome": run_outcome(out),
             }
             for key, (bound, relation) in PAPER_CLAIMS.items():
                 row[key] = m.pop(key)
@@ -136,7 +144,7 @@ def transport_markdown(table: pd.DataFrame) -> str:
     keep = [
         "run",
         "arm",
-        "status",
+        "outcome",
         "max_abs_e1_rad",
         "mean_abs_e1_rad",
         "max_abs_e2_rad_s",
@@ -149,12 +157,9 @@ def transport_markdown(table: pd.DataFrame) -> str:
         "box_max_internal_force_n",
         "weld_max_gap_mm",
     ]
-    df = df[keep].astype(object)
-    for c in keep:
-        if c in table and pd.api.types.is_float_dtype(table[c]):
-            df[c] = [f"{v:.4g}" for v in table[c]]
+    df = label_stopped(df[keep], [c for c in keep if pd.api.types.is_float_dtype(df[c])])
     claim = {c: "" for c in keep}
-    claim.update(run="paper (§6)", arm="both", status="claim")
+    claim.update(run="paper (§6)", arm="both", outcome="claim")
     for key, (bound, relation) in PAPER_CLAIMS.items():
         claim[key] = f"{relation} {bound:g}"
     claim["peak_tau_nm (j1…j7)"] = "smooth"
@@ -270,6 +275,7 @@ def summary(
         arms = {side: arm_metrics(setup, out, side) for side in SIDES}
         runs[name] = {
             "status": _status(out),
+            "outcome": run_outcome(out),
             **{k: round(max(arms[s][k] for s in SIDES), 6) for k in PAPER_CLAIMS},
             "box_height_change_m": round(box["box_height_change_m"], 6),
             "box_max_tilt_deg": round(box["box_max_tilt_deg"], 4),

@@ -96,11 +96,21 @@ def robustness_figure(table: pd.DataFrame):
         sub = table[table["run"] == run].set_index("case").reindex(cases)
         x = np.arange(len(cases)) + i * width
         bars = ax.bar(x, sub["max_abs_e1_rad"], width, label=run)
-        for bar, status, margin in zip(
-            bars, sub["status"], sub["min_barrier_margin_rad"], strict=True
+        stops = sub["outcome"] if "outcome" in sub else sub["status"]
+        for bar, status, margin, stop in zip(
+            bars, sub["status"], sub["min_barrier_margin_rad"], stops, strict=True
         ):
             if isinstance(status, str) and status != "ok":
                 bar.set_hatch("//")
+                # the bar is the error up to the stop: name the stop on it (issue 12 item 4)
+                ax.annotate(
+                    f"stopped: {stop}",
+                    (bar.get_x() + bar.get_width() / 2, bar.get_height()),
+                    rotation=90,
+                    fontsize=6,
+                    ha="center",
+                    va="bottom",
+                )
             if margin < 0:
                 bar.set_edgecolor("red")
                 bar.set_linewidth(1.5)
