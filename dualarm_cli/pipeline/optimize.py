@@ -356,6 +356,12 @@ def write_outputs(run, res: OptimizeResult) -> None:
         ),
         markdown=False,
     )
+    for algorithm, label in REFERENCES.items():  # the references' best, for transport (issue 12)
+        done = [o for o in res.outcomes if o.label == label]
+        if done:
+            x = min(done, key=lambda o: o.parts.total).feasible.intervals
+            frame = pd.DataFrame({"index": np.arange(1, len(x) + 1), "interval_s": x})
+            run.write_table(f"{algorithm}_intervals", frame, markdown=False)
     run.write_json("summary.json", res.summary)
 
 

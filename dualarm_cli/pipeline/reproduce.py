@@ -39,6 +39,8 @@ STEPS = (
     Step("table2", "optimize", "table2.yaml", "optimize"),
     Step("control", "control", "control.yaml", "control"),
     Step("transport", "transport", "transport.yaml", "transport"),
+    # the gradient optimizer's motion (t_f 3.7 s) lifted within the paper's bounds (issue 12)
+    Step("fastest", "transport", "transport_fastest.yaml", "transport_fastest"),
 )
 
 

@@ -4,7 +4,9 @@
   tuned PD and the law at its configured (paper's) gains with the same box model;
 * ``unknown_box``: each run that weighed the box (``box_model: estimated``): the estimate
   against the true mass, and the lift against the targets (rise 0.300 ± 0.005 m, tilt < 1°,
-  max |e1| < 0.004 rad, the paper's bound).
+  max |e1| < 0.004 rad, the paper's bound);
+* ``lift_vs_paper``: the motion time against the paper's (Figure 10: 4 s to 14 s) and which
+  runs stay within the paper's bounds during the lift.
 
 "During the lift" is the planned motion (``motion_start_s`` … ``motion_end_s``) and the
 hold after it; "whole run" includes the hold before (where the estimator weighs the box).
@@ -16,6 +18,7 @@ from typing import Any
 
 import numpy as np
 
+from dualarm_cli import paper
 from dualarm_cli.pipeline.transport_tables import (
     LIFT_TARGET_M,
     LIFT_TOLERANCE_M,
@@ -117,6 +120,53 @@ def unknown_box(setup: TransportSetup, outcomes: dict[str, RunOutcome]) -> dict[
     return result
 
 
+def lift_vs_paper(setup: TransportSetup, outcomes: dict[str, RunOutcome]) -> dict[str, Any]:
+    """Is this motion faster than the paper's (Figure 10: about 4 s to 14 s), and which runs
+    lift within the paper's error bounds (and the box targets)? For the report's verdict row
+    "lifts faster than the paper within its bounds" (issue 12 item 3)."""
+    paper_s = paper.TRANSPORT.motion_end_s - paper.TRANSPORT.motion_start_s
+    motion_s = float(setup.timing.intervals_s.sum())
+    runs = {}
+    for name, out in outcomes.items():
+        row = lift_figures(setup, out)
+        within = {k: False for k in PAPER_CLAIMS}
+        if out.completed:
+            lift = out.t >= setup.reference.motion_start_s
+            for key, (bound, relation) in PAPER_CLAIMS.items():
+                value = _claim_value(setup, out, key, lift)
+                within[key] = bool(value < bound if relation == "<" else value <= bound)
+        runs[name] = {
+            **row,
+            "within_paper_bounds": bool(all(within.values()) and row["meets"]["rise"]),
+            "paper_bounds_met": within,
+        }
+    faster = motion_s < paper_s
+    ok = [n for n, r in runs.items() if r["within_paper_bounds"]]
+    return {
+        "motion_time_s": round(motion_s, 4),
+        "paper_motion_time_s": paper_s,
+        "intervals_source": setup.timing.source,
+        "faster_than_paper": bool(faster),
+        "runs_within_paper_bounds": ok,
+        "lifts_faster_than_paper_within_bounds": bool(faster and ok),
+        "runs": runs,
+    }
+
+
+def _claim_value(setup: TransportSetup, out: RunOutcome, key: str, lift: np.ndarray) -> float:
+    """A Figure 10 claim's quantity over the lift (motion and the hold after), worst arm."""
+    errs = arm_errors(setup, out)
+    if key == "max_abs_e1_rad":
+        return float(max(np.abs(e.e1[lift]).max() for e in errs.values()))
+    if key == "max_abs_e2_rad_s":
+        return float(max(np.abs(e.e2[lift]).max() for e in errs.values()))
+    return float(max(np.abs(e.e2[lift]).mean(axis=0).max() for e in errs.values()))
+
+
 def verdicts(setup: TransportSetup, outcomes: dict[str, RunOutcome]) -> dict[str, Any]:
-    """The summary's ``fair_gains`` and ``unknown_box`` entries."""
-    return {"fair_gains": fair_gains(setup, outcomes), "unknown_box": unknown_box(setup, outcomes)}
+    """The summary's ``fair_gains``, ``unknown_box`` and ``lift_vs_paper`` entries."""
+    return {
+        "fair_gains": fair_gains(setup, outcomes),
+        "unknown_box": unknown_box(setup, outcomes),
+        "lift_vs_paper": lift_vs_paper(setup, outcomes),
+    }

@@ -6,8 +6,8 @@ Sources, each figure traced to one of them:
   with the Robotics Toolbox): all ``a_i = 0``, ``d = (0.36, 0, 0.42, 0, 0.40, 0, 0.126)`` m.
 * Link masses, centres of mass and inertias: the open iiwa 14 description distributed with
   Drake (``iiwa14_no_collision.urdf``), which agrees with KUKA's CAD masses to within the
-  cables and covers that the CAD leaves out (total arm mass 29.9 kg, KUKA's data sheet
-  gives 29.9 kg). These are expressed in that description's link frames; :data:`URDF_JOINTS`
+  cables and covers that the CAD leaves out. Summed from the compiled model: 25.61 kg of
+  moving links plus the 5.0 kg base, 30.61 kg in all (KUKA's data sheet: 29.9 kg). These are expressed in that description's link frames; :data:`URDF_JOINTS`
   gives those frames so that the builder can move each inertia into the DH frame of the link.
 * Joint position, velocity and torque limits: KUKA's LBR iiwa brochure (axis data table),
   as also reproduced in the Drake description: ±170°, ±120°, ±170°, ±120°, ±170°, ±120°,
