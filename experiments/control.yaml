@@ -18,12 +18,12 @@ runs:
   - {name: computed_torque, controller: computed_torque, label: "computed torque"}
   - {name: pd_matched, controller: pd, pd_gains: blf_linear,
      label: "PD with the proposed law's linear gains + g(q)"}
-  - {name: blf_fair, controller: blf, gains: fair,   # K_f = PD's inertia, k2 = 20, k1 + s = 5
-     label: "proposed at the tuned PD's linear gains + g(q)"}
   - {name: blf_as_printed, controller: blf, gravity_compensation: false, required: false,
      label: "proposed, as printed (no gravity model)"}
   - {name: pd_no_gravity, controller: pd, gravity_compensation: false, required: false,
      label: "PD without gravity model"}
+  - {name: blf_fair, controller: blf, gains: fair,   # K_f = PD's inertia, k2 = 20, k1 + s = 5
+     label: "proposed at the tuned PD's linear gains + g(q)"}
   - {name: blf_fair_no_gravity, controller: blf, gains: fair, gravity_compensation: false,
      required: false, label: "proposed at the PD's linear gains, no gravity model"}
 baseline_run: pd

@@ -145,7 +145,10 @@ def test_load_config_reports_file_field_and_allowed_keys():
     assert "controllers.blf.k5: unknown key; allowed keys are: adaptive_law, barrier_gain" in str(
         info.value
     )
-    with pytest.raises(ConfigError, match=r"--set simulation.duration_s=-2: simulation.duration_s: .*greater than 0"):
+    with pytest.raises(
+        ConfigError,
+        match=r"--set simulation.duration_s=-2: simulation.duration_s: .*greater than 0",
+    ):
         load_config(ControlStageConfig, EXPERIMENT, ["simulation.duration_s=-2"])
 
 

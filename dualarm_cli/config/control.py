@@ -283,12 +283,6 @@ def _default_runs() -> list[RunConfig]:
             label="PD with the proposed law's linear gains + g(q)",
         ),
         RunConfig(
-            name="blf_fair",
-            controller="blf",
-            gains="fair",
-            label="proposed at the tuned PD's linear gains + g(q)",
-        ),
-        RunConfig(
             name="blf_as_printed",
             controller="blf",
             gravity_compensation=False,
@@ -301,6 +295,12 @@ def _default_runs() -> list[RunConfig]:
             gravity_compensation=False,
             required=False,
             label="PD without gravity model",
+        ),
+        RunConfig(
+            name="blf_fair",
+            controller="blf",
+            gains="fair",
+            label="proposed at the tuned PD's linear gains + g(q)",
         ),
         RunConfig(
             name="blf_fair_no_gravity",
