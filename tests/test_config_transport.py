@@ -75,7 +75,7 @@ def test_the_default_experiment_is_the_papers_lift_with_the_code_defaults():
             "lqr",
             "lqr: unknown controller; expected one of blf, computed_torque",
         ),
-        (TransportRunConfig, "box_model", "full", "'none', 'half_at_grasp' or 'half_at_centre'"),
+        (TransportRunConfig, "box_model", "full", "'half_at_centre' or 'estimated'"),
         (TransportRunConfig, "label", "x" * 81, "at most 80"),
         (CameraConfig, "lookat_m", (0.0, 0.0), "exactly 3"),
         (CameraConfig, "distance_m", 0.0, "greater than 0"),
