@@ -8,7 +8,8 @@ Sources, each figure traced to one of them:
   Drake (``iiwa14_no_collision.urdf``), which agrees with KUKA's CAD masses to within the
   cables and covers that the CAD leaves out. Summed from the compiled model: 25.61 kg of
   moving links plus the 5.0 kg base, 30.61 kg in all (KUKA's data sheet: 29.9 kg). These
-  are expressed in that description's link frames; :data:`URDF_JOINTS` gives those frames so that the builder can move each inertia into the DH frame of the link.
+  are expressed in that description's link frames; :data:`URDF_JOINTS` gives those frames
+  so that the builder can move each inertia into the DH frame of the link.
 * Joint position, velocity and torque limits: KUKA's LBR iiwa brochure (axis data table),
   as also reproduced in the Drake description: ±170°, ±120°, ±170°, ±120°, ±170°, ±120°,
   ±175°; 85, 85, 100, 75, 130, 135, 135 °/s; 320, 320, 176, 176, 110, 40, 40 N·m.
