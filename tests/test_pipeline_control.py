@@ -69,6 +69,8 @@ def test_writes_figure_8_tables_time_series_and_summary(short_run):
         "pd_matched",
         "blf_as_printed",
         "pd_no_gravity",
+        "blf_fair",
+        "blf_fair_no_gravity",
     }
     tracking = pd.read_csv(out / "tracking.csv")
     for col in (

@@ -221,7 +221,11 @@ def _short_config(*extra: str) -> TransportStageConfig:
 
 
 def test_both_arms_as_one_slot_give_the_same_run_as_one_slot_per_arm():
-    short = ["motion.time_scale=0.15", "motion.hold_after_s=0.2"]
+    short = [
+        "motion.time_scale=0.15",
+        "motion.hold_after_s=0.2",
+        "runs=[{name: blf, controller: blf}, {name: pd, controller: pd}]",
+    ]
     stacked = prepare(_short_config(*short))
     per_arm = prepare(_short_config(*short, "simulation.stacked_arms=false"))
     for name in ("blf", "pd"):
