@@ -110,7 +110,9 @@ class GradientConfig(StrictModel):
         le=1000,
         description="Uniform starts, levels spread over [0.3, 1] of the upper bound.",
     )
-    max_iterations: int = Field(1000, ge=1, le=100_000, description="L-BFGS-B iterations per start.")
+    max_iterations: int = Field(
+        1000, ge=1, le=100_000, description="L-BFGS-B iterations per start."
+    )
     tolerance: float = Field(1e-10, gt=0, le=1e-2, description="L-BFGS-B ftol (relative).")
 
     def to_params(self) -> GradientParams:

@@ -345,15 +345,16 @@ def write_outputs(run, res: OptimizeResult) -> None:
     if cfg.experiment.table != "none":
         run.write_table(cfg.experiment.table, paper_table(table), floatfmt=".1f")
     name = FIGURE_OF_TABLE[cfg.experiment.table]
-    first = {
-        o.label: (o.result.history_best, o.result.history_mean)
-        for o in ga
-        if o.trial == 0 and len(o.result.history_best) > 1
-    }
+    hist = history_table(ga) if ga else pd.DataFrame()
+    if len(hist):
+        multi = hist.groupby(["run", "test"]).size().groupby("run").max() > 1
+        hist = hist[hist["run"].isin(multi[multi].index)]  # runs that report a history
     run.save_figure(
         name,
         figure_fitness(
-            first, name.replace("_", " ").capitalize() + ": fitness per generation, test 1"
+            hist,
+            name.replace("_", " ").capitalize() + ": fitness per generation",
+            {label: paper.TABLES[label] for label in hist.get("run", []) if label in paper.TABLES},
         ),
     )
     t = cfg.trajectory

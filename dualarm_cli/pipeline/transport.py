@@ -291,12 +291,21 @@ def write_outputs(run_dir, res: TransportResult) -> dict:
             labels[name] += f" — stopped: {tables.run_outcome(out)}"
     ref = setup.reference
     motion = (ref.motion_start_s, ref.motion_end_s)
-    for name, fig_name in ((cfg.proposed_run, "figure_10"), (cfg.baseline_run, "figure_10_pd")):
-        if name is None:
-            continue
+    twins = [
+        (n, f)
+        for n, f in ((cfg.proposed_run, "figure_10"), (cfg.baseline_run, "figure_10_pd"))
+        if n is not None
+    ]
+    errs = {n: tables.arm_errors(setup, res.outcomes[n]) for n, _ in twins}
+    ylims = figs.shared_limits(*errs.values())  # a run and its PD twin on the same scales
+    load = (cfg.box.load_ramp_start_s, cfg.box.load_ramp_start_s + cfg.box.load_ramp_s)
+    for name, fig_name in twins:
         out = res.outcomes[name]
-        errs = tables.arm_errors(setup, out)
-        run_dir.save_figure(fig_name, figs.figure_10(out.t, errs, labels[name], motion))
+        release = figs.support_release_s(out.trace)
+        run_dir.save_figure(
+            fig_name,
+            figs.figure_10(out.t, errs[name], labels[name], motion, ylims, load, release),
+        )
     shown = [n for n in (cfg.proposed_run, cfg.baseline_run) if n is not None]
     paths = {labels[n]: tables.flange_paths(setup, res.outcomes[n]) for n in shown}
     run_dir.save_figure("figure_10g", figs.figure_10g(paths, motion))

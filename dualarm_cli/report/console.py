@@ -10,6 +10,7 @@ from __future__ import annotations
 from typing import Any
 
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from dualarm_cli import paper
@@ -138,5 +139,5 @@ def print_summary(console: Console, summary: dict[str, Any], written: list[str] 
     if written:
         rows = [*rows[: MAX_LINES - 1], ("written to", ", ".join(written), "")]
     for row in rows:
-        table.add_row(*row)
+        table.add_row(*(escape(str(c)) for c in row))  # units like [m] are not markup
     console.print(table)

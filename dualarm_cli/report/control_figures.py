@@ -25,14 +25,15 @@ def _joints(ax, t, y, ylabel: str, title: str) -> None:
 
 def figure_8(baseline, proposed, baseline_label: str, proposed_label: str):
     """Figure 8 (a)–(d): position and velocity errors of PD (a, b) and the proposed law (c, d)."""
-    fig, axes = plt.subplots(2, 2, figsize=(12, 7), sharex=True)
+    # one y scale per column: PD's and the proposed law's errors compare at a glance
+    fig, axes = plt.subplots(2, 2, figsize=(12, 7), sharex=True, sharey="col")
     for row, ((t, e1, e2), label, (pa, pb)) in enumerate(
         ((baseline, baseline_label, ("(a)", "(b)")), (proposed, proposed_label, ("(c)", "(d)")))
     ):
         _joints(axes[row, 0], t, e1, "e1 = θ − θd [rad]", f"{pa} {label}: joint angle error")
         _joints(axes[row, 1], t, e2, "θ̇ − θ̇d [rad/s]", f"{pb} {label}: joint velocity error")
     axes[0, 0].legend(ncol=4, fontsize=7, loc="upper right")
-    fig.suptitle("Figure 8: comparison of control methods, θd = sin t on every joint")
+    fig.suptitle("Figure 8: comparison of control methods (same scale in each column)")
     fig.tight_layout()
     return fig
 
@@ -102,7 +103,7 @@ def robustness_figure(table: pd.DataFrame):
         ):
             if isinstance(status, str) and status != "ok":
                 bar.set_hatch("//")
-                # the bar is the error up to the stop: name the stop on it (issue 12 item 4)
+                # the bar is the error up to the stop: name the stop on it
                 ax.annotate(
                     f"stopped: {stop}",
                     (bar.get_x() + bar.get_width() / 2, bar.get_height()),
@@ -120,7 +121,14 @@ def robustness_figure(table: pd.DataFrame):
         ylabel="max |e1| over joints [rad]",
         title="Robustness (hatched: stopped — barrier left or joint limit)",
     )
-    ax.legend(fontsize=8)
+    from matplotlib.patches import Patch
+
+    handles, _ = ax.get_legend_handles_labels()
+    handles += [
+        Patch(facecolor="white", edgecolor="0.3", hatch="//", label="stopped early"),
+        Patch(facecolor="white", edgecolor="red", linewidth=1.5, label="left the bounds"),
+    ]
+    ax.legend(handles=handles, fontsize=8)
     ax.grid(alpha=0.3, axis="y")
     fig.tight_layout()
     return fig

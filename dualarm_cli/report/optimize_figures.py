@@ -9,23 +9,51 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 
-def figure_fitness(histories: dict[str, tuple[np.ndarray, np.ndarray]], title: str):
-    """Best and average fitness per generation, one panel per run (test 1 of each).
+def figure_fitness(history, title: str, paper_rows: dict | None = None):
+    """Best (left) and average (right) fitness per generation of every run and test.
+
+    Each run is one colour: the median over its tests as a line, the range (min–max) as a
+    band, on one log scale shared by both panels. The paper's final best values (Tables
+    1–2) are drawn at the last generation as a median marker with their range.
 
     Args:
-        histories: label → (best per generation, mean per generation), each (G + 1,).
+        history: Rows ``run, test, generation, best_fitness, avg_fitness``.
         title: Figure title, e.g. "Figure 5".
+        paper_rows: Run label → the paper's row (``best``: values per test).
     """
-    n = max(len(histories), 1)
-    fig, axes = plt.subplots(1, n, figsize=(4.2 * n, 3.4), squeeze=False)
-    for ax, (label, (best, mean)) in zip(axes[0], histories.items(), strict=False):
-        gen = np.arange(len(best))
-        ax.plot(gen, mean, label="average fitness", color="tab:orange")
-        ax.plot(gen, best, label="best fitness", color="tab:blue")
-        ax.set(title=label, xlabel="generation", ylabel="fitness (eq 9)", yscale="log")
-        ax.grid(alpha=0.3)
-        ax.legend(fontsize=8)
-    fig.suptitle(title)
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8), sharey=True)
+    colors = plt.cm.tab10(np.arange(10))
+    runs = list(dict.fromkeys(history["run"])) if len(history) else []
+    last = int(history["generation"].max()) if len(history) else 0
+    for k, run in enumerate(runs):
+        h = history[history["run"] == run]
+        color = colors[k % 10]
+        for ax, col in zip(axes, ("best_fitness", "avg_fitness"), strict=True):
+            g = h.groupby("generation")[col]
+            gen = np.asarray(g.median().index)
+            ax.fill_between(gen, g.min(), g.max(), color=color, alpha=0.18, lw=0)
+            n = h["test"].nunique()
+            ax.plot(gen, g.median(), color=color, lw=1.4, label=f"{run} ({n} tests)")
+        row = (paper_rows or {}).get(run)
+        if row is not None:
+            vals = np.asarray(row.best, float)
+            med = float(np.median(vals))
+            axes[0].errorbar(
+                [last + 1.5 + 0.8 * k],
+                [med],
+                yerr=[[med - vals.min()], [vals.max() - med]],
+                fmt="D",
+                color=color,
+                ms=5,
+                capsize=3,
+            )
+    if paper_rows:
+        axes[0].plot([], [], "D", color="0.3", label="paper, final best (median, range)")
+    for ax, name in zip(axes, ("best fitness", "average fitness of the population"), strict=True):
+        ax.set(xlabel="generation", ylabel="fitness (eq 9)", yscale="log", title=name)
+        ax.grid(alpha=0.3, which="both")
+    axes[0].legend(fontsize=8, loc="upper right")
+    fig.suptitle(title + " (line: median over tests; band: range)")
     fig.tight_layout()
     return fig
 

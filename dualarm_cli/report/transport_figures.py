@@ -52,13 +52,30 @@ def _joints(ax, t, y, ylabel: str, title: str, motion) -> None:
     ax.grid(alpha=0.3)
 
 
-def figure_10(t, errors: dict, label: str, motion):
+def shared_limits(*runs: dict) -> list[tuple[float, float]]:
+    """y limits of Figure 10's three rows (e1, e2, τ) covering every run given, so that a
+    run and its PD twin are drawn on the same scales."""
+    limits = []
+    for field in ("e1", "e2", "tau"):
+        peak = max(
+            float(np.nanmax(np.abs(getattr(e, field)))) for run in runs for e in run.values()
+        )
+        limits.append((-1.05 * peak, 1.05 * peak))
+    return limits
+
+
+def figure_10(t, errors: dict, label: str, motion, ylims=None, load=None, release_s=None):
     """Figure 10 (a)–(f) for one run.
 
     Args:
         t: Control-step times [s] (n,).
         errors: ``{side: (e1 [rad], e2 [rad/s], tau [N·m])}``, each (n, 7).
         label: The run's legend. motion: ``(start, end)`` of the planned motion [s] (shaded).
+        ylims: Limits of the three rows (:func:`shared_limits`), or ``None`` for autoscale.
+        load: ``(start, end)`` [s] of the load take-up (the box's weight faded into the
+            controllers' gravity model), drawn hatched.
+        release_s: When the support stopped carrying the box [s]: the velocity errors'
+            short spike there is the contact letting go, marked with a line.
     """
     fig, axes = plt.subplots(3, 2, figsize=(13, 9.5), sharex=True)
     letters = {"left": "abc", "right": "def"}
@@ -77,10 +94,49 @@ def figure_10(t, errors: dict, label: str, motion):
             motion,
         )
         _joints(axes[2, col], t, e.tau, "τ [N·m]", f"({c}) {side} arm: joint torque", motion)
-    axes[0, 0].legend(ncol=4, fontsize=7, loc="upper right")
-    fig.suptitle(f"Figure 10 (a)–(f): {label} (shaded: the planned motion)", fontsize=11)
+    from matplotlib.patches import Patch
+
+    for row, ax in enumerate(axes.flat):
+        if load is not None:
+            ax.axvspan(
+                load[0],
+                load[1],
+                facecolor="none",
+                hatch="..",
+                edgecolor="tab:orange",
+                lw=0,
+                zorder=0,
+            )
+        if release_s is not None:
+            ax.axvline(release_s, color="tab:red", lw=0.8, ls=":")
+        if ylims is not None:
+            ax.set_ylim(ylims[row // 2])
+    handles, _ = axes[0, 0].get_legend_handles_labels()
+    handles.append(Patch(facecolor="0.93", label="planned motion"))
+    if load is not None:
+        handles.append(
+            Patch(facecolor="none", hatch="..", edgecolor="tab:orange", label="load take-up")
+        )
+    if release_s is not None:
+        handles.append(
+            plt.Line2D(
+                [], [], color="tab:red", ls=":", label=f"support lets go ({release_s:.2f} s)"
+            )
+        )
+    axes[0, 0].legend(handles=handles, ncol=3, fontsize=7, loc="upper right")
+    fig.suptitle(f"Figure 10 (a)–(f): {label}", fontsize=11)
     fig.tight_layout()
     return fig
+
+
+def support_release_s(trace, fraction: float = 0.01) -> float | None:
+    """First time [s] the support's normal force falls below ``fraction`` of its initial
+    value after having carried the box (``None`` when it never carried it)."""
+    f = np.asarray(trace.support_force_n, float)
+    if len(f) == 0 or f[0] <= 0:
+        return None
+    below = np.flatnonzero(f < fraction * f[0])
+    return float(trace.t[below[0]]) if len(below) else None
 
 
 def figure_10g(paths: dict, motion):
