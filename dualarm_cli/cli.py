@@ -36,7 +36,8 @@ ConfigOpt = Annotated[
     ),
 ]
 SetOpt = Annotated[
-    list[str] | None, typer.Option("--set", help="Override: dotted.key=value (repeatable).")
+    list[str] | None,
+    typer.Option("--set", help="Override any config key: dotted.key=value (repeatable)."),
 ]
 OutOpt = Annotated[
     Path | None,
@@ -47,14 +48,26 @@ OutOpt = Annotated[
         show_default=False,
     ),
 ]
-QuietOpt = Annotated[bool, typer.Option("--quiet", "-q", help="No progress bars or summary.")]
-JobsOpt = Annotated[int | None, typer.Option(help="Parallel worker processes.")]
+QuietOpt = Annotated[
+    bool, typer.Option("--quiet", "-q", help="No progress bars or summary (default: off).")
+]
+JobsOpt = Annotated[
+    int | None,
+    typer.Option(help="Sets experiment.jobs (default: the config's): local worker processes."),
+]
 SchedulerOpt = Annotated[
     str | None,
-    typer.Option(help="Dask scheduler address tcp://HOST:PORT (instead of local --jobs)."),
+    typer.Option(
+        help="Dask scheduler address tcp://HOST:PORT (instead of local --jobs; default: none)."
+    ),
 ]
 NoCacheOpt = Annotated[
-    bool, typer.Option("--no-cache", help="Neither reuse nor store finished trials/runs.")
+    bool,
+    typer.Option(
+        "--no-cache",
+        help="Neither reuse nor store finished trials/runs (default: cache in "
+        "$DUALARM_CACHE or results/.cache).",
+    ),
 ]
 
 
@@ -157,15 +170,29 @@ def optimize(
     algorithm: Annotated[
         str | None,
         typer.Option(
-            help="sga | esga | improved | gradient | cma, an entry point of "
-            "dualarm.optimizers, or module:attribute (a plugin)."
+            help="Sets optimizer.algorithm (default: the config's; improved): sga | esga | "
+            "improved | gradient | cma, an entry point of dualarm.optimizers, or "
+            "module:attribute (a plugin). Runs it alone (no table)."
         ),
     ] = None,
     scheme: Annotated[
-        int | None, typer.Option(help="Feature-selection scheme of eq (13): 1, 2 or 3.")
+        int | None,
+        typer.Option(
+            help="Sets optimizer.scheme (default: the config's; 1): the feature-selection "
+            "scheme of eq (13), 1, 2 or 3; runs the improved algorithm alone."
+        ),
     ] = None,
-    trials: Annotated[int | None, typer.Option(help="Independent trials.")] = None,
-    seed: Annotated[int | None, typer.Option(help="Seed of the first trial.")] = None,
+    trials: Annotated[
+        int | None,
+        typer.Option(
+            help="Sets experiment.trials (default: the config's): independent trials per run; "
+            "a deterministic method (gradient) runs once."
+        ),
+    ] = None,
+    seed: Annotated[
+        int | None,
+        typer.Option(help="Sets seed (default: the config's; 0): root of every trial's seed."),
+    ] = None,
     jobs: JobsOpt = None,
     scheduler: SchedulerOpt = None,
     no_cache: NoCacheOpt = False,

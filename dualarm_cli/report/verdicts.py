@@ -221,6 +221,59 @@ def speed_rows(root: Path) -> list[Verdict]:
     ]
 
 
+def beyond_rows(root: Path) -> list[Verdict]:
+    """Beyond the paper: the law at the tuned PD's linear gains, the box lifted with its
+    mass unknown (weighed during the hold), and the fastest motion lifted."""
+    rows = []
+    c = (_json(root / "control" / "summary.json") or {}).get("fair_gains") or {}
+    for name, f in c.items():
+        cases = f.get("cases", {})
+        wins = f.get("fair_wins_in", [])
+        nominal = cases.get("nominal", {})
+        peers = f.get("peers", {})
+        e_fair = (nominal.get(peers.get("fair"), {}) or {}).get("max_abs_e1_rad")
+        e_pd = (nominal.get(peers.get("pd"), {}) or {}).get("max_abs_e1_rad")
+        rows.append(
+            Verdict(
+                f"beyond: the law at the tuned PD's linear gains ({name}) beats that PD",
+                "—",
+                f"in {len(wins)} of {len(cases)} cases; nominal max |e1| "
+                f"{_fmt(e_fair, 3)} vs {_fmt(e_pd, 3)} rad",
+                "yes" if cases and len(wins) == len(cases) else ("partly" if wins else "no"),
+                "docs/control.md",
+            )
+        )
+    t = (_json(root / "transport" / "summary.json") or {}).get("unknown_box") or {}
+    for name, u in t.items():
+        meets = u.get("meets") or {}
+        rows.append(
+            Verdict(
+                f"beyond: 10 kg box lifted with its mass unknown ({name}, weighed in the hold)",
+                "robust to it (claimed)",
+                f"estimate {_fmt(u.get('estimated_mass_kg'))} kg of {_fmt(u.get('true_mass_kg'))}; "
+                + ", ".join(f"{k} {'met' if v else 'missed'}" for k, v in meets.items()),
+                "yes"
+                if meets and all(meets.values())
+                else ("partly" if any(meets.values()) else "no"),
+                "docs/transport.md",
+            )
+        )
+    fast = (_json(root / "transport_fastest" / "summary.json") or {}).get("lift_vs_paper")
+    if fast:
+        ok = fast.get("runs_within_paper_bounds") or []
+        rows.append(
+            Verdict(
+                "beyond: the box lifted faster than the paper, within its error bounds",
+                f"{_fmt(fast.get('paper_motion_time_s'))} s of motion",
+                f"{_fmt(fast.get('motion_time_s'))} s; within the bounds: "
+                + (", ".join(ok) if ok else "no run"),
+                "yes" if fast.get("lifts_faster_than_paper_within_bounds") else "no",
+                "docs/transport.md",
+            )
+        )
+    return rows
+
+
 def verdicts(root: Path) -> list[Verdict]:
     """Every claim's row for the results folder ``root``."""
     root = Path(root)
@@ -230,6 +283,7 @@ def verdicts(root: Path) -> list[Verdict]:
         *control_rows(root),
         *transport_rows(root),
         *speed_rows(root),
+        *beyond_rows(root),
     ]
 
 
