@@ -47,7 +47,7 @@ format: $(STAMP)
 	$(BIN)/ruff check --fix dualarm_cli tests
 
 bench: $(STAMP)
-	$(BIN)/python -m dualarm_cli.bench --out results/bench
+	$(BIN)/python -m dualarm_cli.bench --out results/bench --readme README.md
 
 clean:
 	rm -rf $(VENV) .pytest_cache

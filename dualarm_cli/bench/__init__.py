@@ -6,4 +6,4 @@ and writes ``results/bench/bench.csv`` and ``bench.md``.
 """
 
 COLUMNS = ["section", "benchmark", "median", "unit", "baseline", "baseline_median", "ratio", "note"]
-SECTIONS = ("startup", "optimize", "threads", "control", "transport")
+SECTIONS = ("startup", "optimize", "threads", "control", "transport", "commands")

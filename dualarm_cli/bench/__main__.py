@@ -37,6 +37,9 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=Path("results/bench"))
     parser.add_argument("--repeats", type=int, default=5)
     parser.add_argument("--only", choices=SECTIONS, action="append")
+    parser.add_argument(
+        "--readme", type=Path, default=None, help="README whose timing table to rewrite."
+    )
     args = parser.parse_args()
     frames = []
     for name in args.only or SECTIONS:
@@ -61,6 +64,11 @@ def main() -> None:
     )
     atomic_write_text(args.out / "bench.md", header + markdown_table(table, ".4g"))
     print(markdown_table(table, ".4g"))
+    if args.readme is not None and not args.only:
+        from dualarm_cli.bench.commands import write_readme
+
+        if write_readme(args.readme, table):
+            print(f"bench: timing table of {args.readme} rewritten")
 
 
 if __name__ == "__main__":
