@@ -4,7 +4,7 @@ PYTHON ?= python3
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
-export MUJOCO_GL ?= egl
+# MUJOCO_GL: left to the package, which picks a headless backend (EGL, then OSMesa).
 
 # PROFILE=ci runs the same pipeline with smaller settings (experiments/profiles.yaml: 2 trials
 # of 30 generations, a 7 s single-arm test, a 1 s hold after the lift, no animation) into
