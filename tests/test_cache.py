@@ -300,7 +300,7 @@ def test_a_crafted_entry_cannot_run_code(tmp_path):
     blob = datafile.dumps({"key": key.digest, "value": 1})
     for name in ("os:system", "subprocess:Popen", "dualarm_cli.cli:app"):
         crafted = blob.replace(
-            b'"value": 1', ('"value": {"__type__": "%s", "fields": {}}' % name).encode()
+            b'"value": 1', ('"value": {"__type__": "' + name + '", "fields": {}}').encode()
         )
         path.write_bytes(crafted)
         assert cache.load(key) is None
@@ -361,7 +361,7 @@ def test_control_simulations_come_from_the_cache_on_a_rerun(tmp_path, monkeypatc
     cache = ResultCache(tmp_path)
     first = control_stage.compute_control(cfg, cache=cache)
     n = len(first.nominal) + len(first.robustness)
-    assert n == 6 + 3 and cache.stores == n
+    assert n == len(cfg.runs) + 3 and cache.stores == n  # every run + blf's 3 cases
     calls = []
     monkeypatch.setattr(control_stage, "run_case", lambda *a: calls.append(a) or None)
     again = control_stage.compute_control(cfg, cache=ResultCache(tmp_path))

@@ -80,7 +80,7 @@ def test_unreachable_lift_fails_with_waypoint_and_residual(tmp_path):
 def test_bad_override_fails_in_one_line(tmp_path):
     _fails_cleanly(
         ["plan", "-c", str(ROOT / "experiments/plan.yaml"), "--set", "planner.n_steps=2"],
-        "--set: planner.n_steps",
+        "--set planner.n_steps=2: planner.n_steps",
         tmp_path,
     )
 

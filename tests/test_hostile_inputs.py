@@ -41,7 +41,8 @@ FILES = {
     "intervals_huge.csv": b"index,interval_s\n" + b"".join(b"%d,1e10\n" % i for i in range(1, 51)),
     "intervals_nan.csv": b"index,interval_s\n" + b"".join(b"%d,nan\n" % i for i in range(1, 51)),
     "intervals_short.csv": b"index,interval_s\n1,0.2\n",
-    "master_nan.csv": b"t,q1,q2,q3,q4,q5,q6,q7\n0,nan,0,0,0,0,0,0\n1,0,0,0,0,0,0,0\n2,0,0,0,0,0,0,0\n",
+    "master_nan.csv": b"t,q1,q2,q3,q4,q5,q6,q7\n0,nan,0,0,0,0,0,0\n"
+    + b"1,0,0,0,0,0,0,0\n2,0,0,0,0,0,0,0\n",
     "garbage.xml": b"<mujoco><worldbody><body name='x'><geom type='nope'/></body></mujoco>",
     "binary.xml": BINARY,
     "tolerances_bad.yaml": b"bogus_key: 1\n",
@@ -414,9 +415,8 @@ def test_hostile_input_is_one_line_exit_2(tmp_path, monkeypatch, name, args, exp
     res = runner.invoke(app, argv)
     text = res.output
     assert res.exit_code == 2, f"{name}: exit {res.exit_code}\n{text}"
-    assert (
-        "Traceback" not in text and res.exception is None or isinstance(res.exception, SystemExit)
-    ), text
+    assert "Traceback" not in text, text
+    assert res.exception is None or isinstance(res.exception, SystemExit), text
     lines = [ln for ln in text.strip().splitlines() if ln.strip()]
     assert len(lines) == 1 and lines[0].startswith("error: "), text
     for fragment in expected:

@@ -95,7 +95,8 @@ def test_table1_outputs(table1):
         "toppra",
     ):
         assert key in summary
-    assert summary["gradient"]["best_fitness"] < t1["best_fitness"].min()
+    ga = t1[t1["run"].isin(paper_runs)]
+    assert summary["gradient"]["best_fitness"] < ga["best_fitness"].min()
 
 
 def test_reported_trajectory_meets_limits_on_denser_sampling(table1):

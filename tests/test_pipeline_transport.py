@@ -248,7 +248,18 @@ def test_the_intervals_optimized_on_the_spot_are_optimizes_best():
     q = compute_plan(PlanStageConfig(robot=cfg.robot, planner=cfg.planner)).waypoints.q_left
     timing = master_timing(cfg, q)
     assert timing.source.startswith("optimized on the spot: improved (scheme 3")
-    assert "best of 3 trial(s): test 3" in timing.source
-    best = pd.read_csv(INTERVALS)["interval_s"].to_numpy()
-    np.testing.assert_allclose(timing.intervals_s, best, atol=1e-9)
+    # the optimize stage's own trials of Table 2's "scheme 3 (minimize)" row, independently
+    from dualarm_cli.config.optimize import OptimizeStageConfig
+    from dualarm_cli.pipeline.optimize import build_tasks
+    from dualarm_cli.pipeline.trials import run_trials
+
+    table2 = load_config(
+        OptimizeStageConfig,
+        ROOT / "experiments" / "table2.yaml",
+        ["references.gradient=false", "references.cma=false"],
+    )
+    tasks = [t for t in build_tasks(table2, q) if t.label == "scheme 3 (minimize)"]
+    best = min(run_trials(tasks), key=lambda o: o.parts.total)
+    assert f"best of 3 trial(s): test {best.trial + 1}" in timing.source
+    np.testing.assert_allclose(timing.intervals_s, best.feasible.intervals, atol=1e-12)
     assert timing.peak_velocity_rad_s <= 0.4 and timing.peak_acceleration_rad_s2 <= 1.0

@@ -90,7 +90,7 @@ def test_a_grid_point_is_the_same_trial_as_dualarm_optimize(tmp_path):
             "--config",
             str(ROOT / "experiments" / "optimize.yaml"),
             "--out",
-            str(tmp_path / "o"),
+            str(tmp_path / "o" / "optimize"),
             "--quiet",
             "--no-cache",
             "--scheme",
