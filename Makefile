@@ -10,6 +10,8 @@ STAMP  := $(VENV)/.installed
 # of 30 generations, a 7 s single-arm test, a 1 s hold after the lift, no animation) into
 # results/ci, in under a minute; .ci/run compares its tables with results/reference.
 PROFILE ?= full
+# make test runs the suite in this many processes (pytest-xdist); 1 runs it in this one.
+TEST_JOBS ?= 2
 ifeq ($(PROFILE),ci)
 RESULTS ?= results/ci
 else
@@ -36,7 +38,7 @@ compare: $(STAMP)
 	$(BIN)/dualarm compare results/ci results/reference
 
 test: $(STAMP)
-	$(BIN)/python -m pytest -q
+	$(BIN)/python -m pytest -q -n $(TEST_JOBS)
 
 lint: $(STAMP)
 	$(BIN)/ruff check dualarm_cli tests
