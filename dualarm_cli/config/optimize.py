@@ -23,7 +23,8 @@ from dualarm_cli.trajectory.fitness import FitnessSettings
 GA_ALGORITHMS = ("sga", "esga", "improved")
 #: Largest time interval [s]: 50 of them stay within an hour of motion.
 MAX_INTERVAL_S = 60.0
-NewtonMode = Literal["printed", "minimize"]
+NewtonMode = Literal["printed", "minimize", "minimize_log"]
+IndividualStep = Literal[2, 4, 6, 8]
 
 
 def _check_algorithm(value: str) -> str:
@@ -182,9 +183,56 @@ class OptimizerConfig(StrictModel):
         paper.GA.newton_iterations, ge=0, le=100, description="Upper limit k of eq (12)."
     )
     newton_mode: NewtonMode = Field(
-        "printed", description="printed: x − f/f′ (eq 12); minimize: x − f′/f″."
+        "printed",
+        description="§3.2.2 'x(k+1) = x(k) − f_d⁻¹(x(k)) f(x(k))' (eq 12). printed: "
+        "x − f/f′ as written; minimize: the 1-D Newton minimization step x − f′/f″ "
+        "('for the equation with a positive objective function, the root obtained is "
+        "minimum'); minimize_log: the same step on log-intervals.",
     )
     newton_step_s: float = Field(1e-6, gt=0, le=1e-2, description="Finite-difference step [s].")
+    individual_targets: Literal["all", "offspring", "best_half"] = Field(
+        "all",
+        description="§3.3 Step 2 'select a single variable in the individual for iterative "
+        "optimization ... to replace the current individual to form a new population': "
+        "all individuals; offspring: only the rows crossover (step 6) or mutation (step 8) "
+        "just changed; best_half: the better half by fitness.",
+    )
+    individual_steps: tuple[IndividualStep, ...] = Field(
+        (2, 4, 6, 8),
+        min_length=1,
+        description="§3.3 'Step 4/6/8. Use Step 2 to optimize individuals': the steps at "
+        "which the individual optimization runs.",
+    )
+    elite_rule: Literal["share", "mu_plus_lambda"] = Field(
+        "share",
+        description="§3.3 Step 9 'The offspring and parents were combined, and the best "
+        "population was selected according to fitness'. share: the best "
+        "elite_retention·PS of parents ∪ offspring (§5.2 'optimal retention coefficient "
+        "1/2'), then the best offspring; mu_plus_lambda: the best PS of parents ∪ "
+        "offspring (Step 9 read literally; elite_retention is then not used).",
+    )
+    feature_reading: Literal["index", "value"] = Field(
+        "index",
+        description="§3.2.3 'the random probability distribution is used to extract a "
+        "single characteristic variable', eq (13) 'max{x1, …, xn} is the maximum value "
+        "of time interval variable'. index: Newton on the max/min/random interval itself; "
+        "value: that value written into a random position, then Newton there.",
+    )
+    newton_early_stop: bool = Field(
+        False,
+        description="§3.2.3 'limit the number of iterations, find the optimal variable "
+        "from the Newton numerical iteration process': also end an individual's "
+        "iterations at the first that does not improve.",
+    )
+    max_evaluations: int = Field(
+        0,
+        ge=0,
+        le=100_000_000,
+        description="GA evaluation budget: the SGA/ESGA/improved loop stops at the end of "
+        "the generation that spends it (0 = none; the paper's timings imply ≈ 8–9k for "
+        "the improved algorithm, docs/optimize.md). Not evaluation_budget, which is "
+        "CMA-ES's and the plugins'.",
+    )
     interval_bounds_s: tuple[float, float] = Field(
         paper.INTERVAL_BOUNDS_S, description="(lower, upper) of every time interval [s]."
     )
@@ -219,6 +267,24 @@ class OptimizerConfig(StrictModel):
         if v is not None and not 0 <= v[0] <= v[1] <= 1:
             raise ValueError("need 0 ≤ p1 ≤ p2 ≤ 1")
         return v
+
+    @field_validator("individual_steps")
+    @classmethod
+    def _steps(cls, v: tuple[int, ...]) -> tuple[int, ...]:
+        if len(set(v)) != len(v):
+            raise ValueError(f"steps must be distinct, got {list(v)}")
+        return v
+
+    @model_validator(mode="after")
+    def _offspring_steps(self) -> OptimizerConfig:
+        if self.individual_targets == "offspring" and not {6, 8} & set(self.individual_steps):
+            raise CrossFieldError(
+                "individual_targets=offspring optimizes the rows changed at steps 6 and 8; "
+                f"individual_steps {list(self.individual_steps)} has neither",
+                "individual_targets",
+                "individual_steps",
+            )
+        return self
 
     @property
     def probabilities(self) -> tuple[float, float]:

@@ -5,10 +5,17 @@ tournament with at most ``tournament_max_copies`` copies, individual optimizatio
 arithmetic crossover of eq (10), individual optimization, the mutation of eq (11),
 individual optimization, and elite retention over the generation's parents ∪ offspring.
 ESGA is the same loop without the individual optimization.
+
+Readings of §3.3 (options of :class:`~dualarm_cli.optimize.params.GAParams`, defaults the
+project's first reading): which steps run the individual optimization and on whom
+(``individual_steps``, ``individual_targets``), the elite rule of Step 9 (``elite_rule``)
+and an evaluation budget (``max_evaluations``: the loop ends with the generation that
+spends it).
 """
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -38,10 +45,26 @@ def _evolve(
     F = CountingFitness(fitness)
     track = BestTracker()
 
-    def local(pop, f):
-        if not individual:
+    def local(pop, f, step, changed=None):
+        if not individual or step not in cfg.individual_steps:
             return pop, f
-        pop, f = newton_pass(
+        if cfg.individual_targets == "all":
+            pop, f = optimize_rows(pop, f)
+        else:
+            if cfg.individual_targets == "offspring":  # none new at steps 2 and 4
+                rows = np.asarray(changed if changed is not None else [], int)
+            else:  # best_half
+                rows = np.argsort(f, kind="stable")[: math.ceil(len(f) / 2)]
+            if len(rows) == 0:
+                return pop, f
+            sub, f_sub = optimize_rows(pop[rows], f[rows])
+            pop, f = pop.copy(), f.copy()
+            pop[rows], f[rows] = sub, f_sub
+        track.offer(pop, f)
+        return pop, f
+
+    def optimize_rows(pop, f):
+        return newton_pass(
             F,
             pop,
             f,
@@ -51,26 +74,28 @@ def _evolve(
             cfg.newton_mode,
             cfg.newton_step_s,
             rng,
+            reading=cfg.feature_reading,
+            early_stop=cfg.newton_early_stop,
         )
-        track.offer(pop, f)
-        return pop, f
 
     pop = bounds.sample(rng, cfg.population_size)
     f = F(pop)
     track.record(pop, f)
     for gen in range(cfg.generations):
-        pop, f = local(pop, f)  # step 2
+        pop, f = local(pop, f, 2)  # step 2
         parents, f_parents = pop, f
         sel = op.tournament(f, cfg.tournament_max_copies, rng)  # step 3
-        pop, f = local(pop[sel], f[sel])  # step 4
+        pop, f = local(pop[sel], f[sel], 4)  # step 4
         pop, changed = op.arithmetic_crossover(pop, cfg.crossover_probability, rng)  # step 5
-        pop, f = local(pop, _reevaluate(F, pop, f, changed))  # step 6
+        pop, f = local(pop, _reevaluate(F, pop, f, changed), 6, changed)  # step 6
         pop, changed = op.eq11_mutation(
             pop, cfg.mutation_probability(gen), gen, cfg.generations, bounds, rng, cfg.mutation_form
         )
-        pop, f = local(pop, _reevaluate(F, pop, f, changed))  # steps 7–8
-        pop, f = op.elite_retention(parents, f_parents, pop, f, cfg.elite_retention)  # step 9
+        pop, f = local(pop, _reevaluate(F, pop, f, changed), 8, changed)  # steps 7–8
+        pop, f = op.elite_retention(parents, f_parents, pop, f, cfg.retention_share)  # step 9
         track.record(pop, f)
+        if cfg.max_evaluations and F.evaluations >= cfg.max_evaluations:
+            break
     return track.result(name, f, F.evaluations, time.perf_counter() - start)
 
 

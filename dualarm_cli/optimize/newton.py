@@ -6,8 +6,16 @@ positive and has no root, so the step is large and is clipped to the interval bo
 which makes it a three-point probe along one coordinate. ``minimize`` mode takes the
 proper 1-D Newton step ``x ← x − f′/f″`` (f″ ≤ 0: a step of a quarter of the box against
 f′), safeguarded by backtracking: a step that does not lower f is halved for the next
-iteration. Derivatives are finite differences of the fitness. All individuals of the population
-are optimized at once, one batched fitness call per iteration and derivative.
+iteration. ``minimize_log`` takes the same step on u = log x (the problem is badly scaled
+in x: the valley floor is the uniform scaling of all intervals). Derivatives are finite
+differences of the fitness. All individuals given are optimized at once, one batched
+fitness call per iteration and derivative.
+
+Readings of the text (docs/optimize.md, "Readings"): eq (13) picks "a single
+characteristic variable", read as the *index* of the max/min/random interval (default)
+or as its *value*, written into a random position before the iterations; "limit the
+number of iterations" can also end an individual's iterations at the first one that
+does not improve (``early_stop``).
 """
 
 from __future__ import annotations
@@ -26,6 +34,23 @@ def select_features(pop: np.ndarray, p1: float, p2: float, rng: np.random.Genera
     return np.where(r < p1, pop.argmax(axis=1), np.where(r < p2, pop.argmin(axis=1), rand))
 
 
+def select_values(pop: np.ndarray, p1: float, p2: float, rng: np.random.Generator):
+    """Eq (13) read as a value: per individual, its largest interval if r < p1, its
+    smallest if p1 ≤ r < p2, else the value of a random one, to be written into a random
+    position. Returns (positions (N,), values (N,) [s])."""
+    n, d = pop.shape
+    r = rng.random(n)
+    source = rng.integers(0, d, size=n)
+    position = rng.integers(0, d, size=n)
+    rand = pop[np.arange(n), source]
+    value = np.where(r < p1, pop.max(axis=1), np.where(r < p2, pop.min(axis=1), rand))
+    return position, value
+
+
+def _identity(u: np.ndarray) -> np.ndarray:
+    return u
+
+
 def _with(pop: np.ndarray, rows: np.ndarray, cols: np.ndarray, values: np.ndarray):
     out = pop[rows].copy()
     out[np.arange(len(rows)), cols] = values
@@ -42,6 +67,8 @@ def newton_pass(
     mode: str,
     step: float,
     rng: np.random.Generator,
+    reading: str = "index",
+    early_stop: bool = False,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Optimizes one feature of every individual; returns the new (population, fitness).
 
@@ -51,34 +78,83 @@ def newton_pass(
         bounds: Interval box; iterates are clipped into it.
         iterations: Upper limit k of Newton iterations.
         probabilities: (p1, p2) of eq (13).
-        mode: ``printed`` (eq 12) or ``minimize`` (f′/f″ with backtracking).
-        step: Finite-difference step δ [s].
+        mode: ``printed`` (eq 12), ``minimize`` (f′/f″ with backtracking) or
+            ``minimize_log`` (the same on u = log x).
+        step: Finite-difference step δ [s] (in u for ``minimize_log``).
         rng: Draws the features.
+        reading: Eq (13) as an ``index`` or a ``value`` written into a random position
+            (one more evaluation per individual; runs even with ``iterations = 0``).
+        early_stop: End an individual's iterations at the first that does not improve.
+
+    Returns:
+        Every individual is replaced by the best point seen, itself included: no
+        individual gets worse.
     """
-    if iterations == 0 or len(pop) == 0:
+    if len(pop) == 0 or (iterations == 0 and reading == "index"):
         return pop, f
     N = len(pop)
     rows = np.arange(N)
-    cols = select_features(pop, *probabilities, rng)
-    lo, hi = bounds.lower[cols], bounds.upper[cols]
-    x0 = pop[rows, cols].copy()
-    if mode == "printed":
-        best_x, best_f = _printed(fitness, pop, f, rows, cols, x0, lo, hi, iterations, step)
+    if reading == "value":
+        cols, start_x = select_values(pop, *probabilities, rng)
+        start = _with(pop, rows, cols, start_x)
+        f_start = fitness(start)
     else:
-        best_x, best_f = _minimize(fitness, pop, f, rows, cols, x0, lo, hi, iterations, step)
+        cols = select_features(pop, *probabilities, rng)
+        start, f_start = pop, f
+    lo, hi = bounds.lower[cols], bounds.upper[cols]
+    x0 = start[rows, cols].copy()
+    if iterations == 0:
+        best_x, best_f = x0, f_start
+    elif mode == "printed":
+        best_x, best_f = _printed(
+            fitness, start, f_start, rows, cols, x0, lo, hi, iterations, step, early_stop
+        )
+    elif mode == "minimize":
+        best_x, best_f = _minimize(
+            fitness, start, f_start, rows, cols, x0, lo, hi, iterations, step, early_stop
+        )
+    else:
+        best_u, best_f = _minimize(
+            fitness,
+            start,
+            f_start,
+            rows,
+            cols,
+            np.log(x0),
+            np.log(lo),
+            np.log(hi),
+            iterations,
+            step,
+            early_stop,
+            np.exp,
+        )  # exp(log x0) may differ from x0 in the last bit: keep x0 where nothing improved
+        best_x = np.where(best_f < f_start, np.exp(best_u), x0)
+    if reading == "value":  # the individual as it was is one of the points seen
+        keep = best_f < f
+        best_x = np.where(keep, best_x, pop[rows, cols])
+        best_f = np.where(keep, best_f, f)
     out = pop.copy()
     out[rows, cols] = best_x
     return out, best_f
 
 
-def _printed(fitness, pop, f, rows, cols, x, lo, hi, iterations, step):
-    """Eq (12) as printed, x ← x − f/f′ (forward-difference f′), keeping the best seen."""
+def _printed(fitness, pop, f, rows, cols, x, lo, hi, iterations, step, early_stop=False):
+    """Eq (12) as printed, x ← x − f/f′ (forward-difference f′), keeping the best seen.
+
+    With ``early_stop`` an individual whose iterate did not improve on its best is left
+    where it is (its derivative is not computed, its point is a revisit).
+    """
     N = len(rows)
     fx = f.copy()
     best_x, best_f = x.copy(), f.copy()
     seen_x, seen_f = [x.copy()], [fx.copy()]
+    active = np.ones(N, bool)
     for _ in range(iterations):
-        d1 = (fitness(_with(pop, rows, cols, x + step)) - fx) / step
+        idx = np.flatnonzero(active)
+        if len(idx) == 0:
+            break
+        d1 = np.full(N, np.nan)
+        d1[idx] = (fitness(_with(pop, rows[idx], cols[idx], x[idx] + step)) - fx[idx]) / step
         with np.errstate(divide="ignore", invalid="ignore"):
             x_new = x - fx / d1
         x_new = np.clip(np.where(np.isfinite(x_new), x_new, x), lo, hi)
@@ -91,16 +167,24 @@ def _printed(fitness, pop, f, rows, cols, x, lo, hi, iterations, step):
             f_new[todo] = fitness(_with(pop, todo, cols[todo], x_new[todo]))
         better = f_new < best_f
         best_x[better], best_f[better] = x_new[better], f_new[better]
+        if early_stop:
+            active &= better
         seen_x.append(x_new.copy())
         seen_f.append(f_new.copy())
         x, fx = x_new, f_new
     return best_x, best_f
 
 
-def _newton_step(fitness, pop, rows, cols, x, fx, lo, hi, step):
-    """Safeguarded 1-D Newton step −f′/f″ (central differences) within a quarter of the box."""
+def _newton_step(fitness, pop, rows, cols, x, fx, lo, hi, step, to_x=_identity):
+    """Safeguarded 1-D Newton step −f′/f″ (central differences) within a quarter of the box.
+
+    ``x``, ``lo``, ``hi`` and the step are in the search coordinate u; ``to_x`` maps u to
+    the interval [s] (identity, or exp for log-intervals).
+    """
     n = len(rows)
-    both = fitness(np.vstack([_with(pop, rows, cols, x + step), _with(pop, rows, cols, x - step)]))
+    both = fitness(
+        np.vstack([_with(pop, rows, cols, to_x(x + step)), _with(pop, rows, cols, to_x(x - step))])
+    )
     d1 = (both[:n] - both[n:]) / (2 * step)
     d2 = (both[:n] - 2 * fx + both[n:]) / step**2
     trust = 0.25 * (hi - lo)
@@ -109,20 +193,34 @@ def _newton_step(fitness, pop, rows, cols, x, fx, lo, hi, step):
     return np.where(d2 > 0, newton, -np.sign(d1) * trust)
 
 
-def _minimize(fitness, pop, f, rows, cols, x, lo, hi, iterations, step):
+def _minimize(
+    fitness, pop, f, rows, cols, x, lo, hi, iterations, step, early_stop=False, to_x=_identity
+):
     """1-D Newton minimization with backtracking: a step that does not lower f is halved.
 
     Each iteration is one trial point; derivatives are recomputed only where the previous
-    step succeeded, so a failed step costs one evaluation.
+    step succeeded, so a failed step costs one evaluation. With ``early_stop`` a failed
+    step ends the individual's iterations. ``x``, ``lo``, ``hi`` are in the search
+    coordinate u (``to_x`` maps u to the interval); the best u is returned.
     """
     fx = f.copy()
-    dx = _newton_step(fitness, pop, rows, cols, x, fx, lo, hi, step)
+    active = np.ones(len(rows), bool)
+    dx = _newton_step(fitness, pop, rows, cols, x, fx, lo, hi, step, to_x)
     for it in range(iterations):
         x_new = np.clip(x + dx, lo, hi)
-        f_new = fitness(_with(pop, rows, cols, x_new))
+        if early_stop:
+            idx = np.flatnonzero(active)
+            if len(idx) == 0:
+                break
+            f_new = fx.copy()
+            f_new[idx] = fitness(_with(pop, rows[idx], cols[idx], to_x(x_new[idx])))
+        else:
+            f_new = fitness(_with(pop, rows, cols, to_x(x_new)))
         ok = f_new < fx
         x, fx = np.where(ok, x_new, x), np.where(ok, f_new, fx)
         dx = dx / 2
+        if early_stop:
+            active &= ok
         if it + 1 < iterations and ok.any():
             idx = np.flatnonzero(ok)
             dx[idx] = _newton_step(
@@ -135,5 +233,6 @@ def _minimize(fitness, pop, f, rows, cols, x, lo, hi, iterations, step):
                 lo[idx],
                 hi[idx],
                 step,
+                to_x,
             )
     return x, fx

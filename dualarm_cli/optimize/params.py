@@ -17,8 +17,19 @@ from typing import Any
 from dualarm_cli import paper
 from dualarm_cli.errors import DualarmError
 
-NEWTON_MODES = ("printed", "minimize")
+NEWTON_MODES = ("printed", "minimize", "minimize_log")
 MUTATION_FORMS = ("printed", "michalewicz")
+#: Who gets the individual optimization (§3.3 Step 2): every individual, the rows a
+#: crossover or mutation has just changed, or the better half of the population.
+INDIVIDUAL_TARGETS = ("all", "offspring", "best_half")
+#: The §3.3 steps at which the individual optimization may run.
+INDIVIDUAL_STEPS = (2, 4, 6, 8)
+#: Elite retention (§3.3 Step 9): the share rule of the retention coefficient, or the best
+#: PS of parents ∪ offspring (μ + λ).
+ELITE_RULES = ("share", "mu_plus_lambda")
+#: Eq (13) read as the index of the max/min/random interval, or as its value written
+#: into a random position.
+FEATURE_READINGS = ("index", "value")
 
 
 def scheme_probabilities(scheme: int) -> tuple[float, float]:
@@ -58,9 +69,22 @@ class GAParams(_FromMapping):
         tournament_max_copies: Copies of one candidate in the binary tournament.
         elite_retention: Share of the next population taken from parents ∪ offspring.
         newton_iterations: Upper limit k of eq (12).
-        newton_mode: ``printed`` (x − f/f′, eq 12) or ``minimize`` (x − f′/f″).
-        newton_step_s: Finite-difference step of the derivatives [s].
+        newton_mode: ``printed`` (x − f/f′, eq 12), ``minimize`` (x − f′/f″) or
+            ``minimize_log`` (the same step on u = log x).
+        newton_step_s: Finite-difference step of the derivatives [s] (in u for
+            ``minimize_log``: a relative step).
         feature_probabilities: (p1, p2) of eq (13).
+        individual_targets: ``all``, ``offspring`` (rows just changed by crossover or
+            mutation; none at steps 2 and 4) or ``best_half`` (the better ⌈N/2⌉).
+        individual_steps: §3.3 steps (of 2, 4, 6, 8) at which the individual optimization runs.
+        elite_rule: ``share`` (``elite_retention`` of parents ∪ offspring, the rest the best
+            offspring) or ``mu_plus_lambda`` (the best PS of parents ∪ offspring).
+        feature_reading: Eq (13) as an ``index`` or as a ``value`` written into a random
+            position before the Newton iterations.
+        newton_early_stop: End an individual's Newton iterations at the first one that
+            does not improve on its best.
+        max_evaluations: Stop the GA at the end of the generation in which this many
+            fitness evaluations are spent (0 = no budget).
     """
 
     population_size: int = paper.GA.population_size
@@ -75,6 +99,12 @@ class GAParams(_FromMapping):
     newton_mode: str = "printed"
     newton_step_s: float = 1e-6
     feature_probabilities: tuple[float, float] = paper.SCHEMES[1]
+    individual_targets: str = "all"
+    individual_steps: tuple[int, ...] = INDIVIDUAL_STEPS
+    elite_rule: str = "share"
+    feature_reading: str = "index"
+    newton_early_stop: bool = False
+    max_evaluations: int = 0
 
     def __post_init__(self) -> None:
         if self.population_size < 2 or self.generations < 1:
@@ -83,6 +113,21 @@ class GAParams(_FromMapping):
             raise DualarmError(f"GAParams: newton_mode must be one of {NEWTON_MODES}")
         if self.mutation_form not in MUTATION_FORMS:
             raise DualarmError(f"GAParams: mutation_form must be one of {MUTATION_FORMS}")
+        for name, value, allowed in (
+            ("individual_targets", self.individual_targets, INDIVIDUAL_TARGETS),
+            ("elite_rule", self.elite_rule, ELITE_RULES),
+            ("feature_reading", self.feature_reading, FEATURE_READINGS),
+        ):
+            if value not in allowed:
+                raise DualarmError(f"GAParams: {name} must be one of {allowed}, got {value!r}")
+        steps = tuple(self.individual_steps)
+        if any(k not in INDIVIDUAL_STEPS for k in steps) or len(set(steps)) != len(steps):
+            raise DualarmError(
+                f"GAParams: individual_steps must be distinct steps of {INDIVIDUAL_STEPS}, "
+                f"got {steps}"
+            )
+        if self.max_evaluations < 0:
+            raise DualarmError("GAParams: max_evaluations must be ≥ 0 (0 = no budget)")
         p1, p2 = self.feature_probabilities
         if not 0 <= p1 <= p2 <= 1:
             raise DualarmError("GAParams: feature_probabilities need 0 ≤ p1 ≤ p2 ≤ 1")
@@ -91,6 +136,11 @@ class GAParams(_FromMapping):
     def probabilities(self) -> tuple[float, float]:
         """(p1, p2) of eq (13)."""
         return tuple(self.feature_probabilities)  # type: ignore[return-value]
+
+    @property
+    def retention_share(self) -> float:
+        """Share of the next population taken from parents ∪ offspring (Step 9)."""
+        return 1.0 if self.elite_rule == "mu_plus_lambda" else self.elite_retention
 
     def mutation_probability(self, gen: int) -> float:
         """``p_start + (p_end − p_start) gen / gen_max`` (§5.2)."""
