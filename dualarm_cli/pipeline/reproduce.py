@@ -1,6 +1,7 @@
 """``dualarm reproduce``: the whole paper in one command, under one progress display (issue 6).
 
-Runs plan (§2) → optimize Tables 1 and 2 (§3, §5.2) → control (§4, §6) → transport (§6)
+Runs plan (§2) → optimize Tables 1 and 2 (§3, §5.2) → the readings of §3.2–3.3 (a sweep)
+→ control (§4, §6) → transport (§6)
 from ``experiments/*.yaml`` into a results folder, then writes ``REPORT.md``. A profile
 (``experiments/profiles.yaml``) adds ``--set`` overrides per step: ``full`` is the paper's
 settings, ``ci`` the same pipeline with smaller settings. Each step publishes its own run
@@ -38,6 +39,8 @@ STEPS = (
     Step("plan", "plan", "plan.yaml", "plan"),
     Step("table1", "optimize", "table1.yaml", "optimize/table1"),
     Step("table2", "optimize", "table2.yaml", "optimize/table2"),
+    # the improved algorithm's readings of §3.2-3.3 against Tables 1-2 (issue 14)
+    Step("readings", "sweep", "readings.yaml", "readings"),
     Step("control", "control", "control.yaml", "control"),
     Step("transport", "transport", "transport.yaml", "transport"),
     # the gradient optimizer's motion (t_f 3.7 s) lifted within the paper's bounds (issue 12)
@@ -67,11 +70,12 @@ def load_profile(path: Path, profile: str, results: Path) -> dict[str, list[str]
 
 
 def _stage_runner(stage: str) -> Callable[..., dict]:
-    from dualarm_cli.pipeline import control, optimize, plan, transport
+    from dualarm_cli.pipeline import control, optimize, plan, sweep, transport
 
     return {
         "plan": plan.run_from_cli,
         "optimize": optimize.run_from_cli,
+        "sweep": sweep.run_from_cli,
         "control": control.run_from_cli,
         "transport": transport.run_from_cli,
     }[stage]

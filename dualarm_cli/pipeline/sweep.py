@@ -7,6 +7,9 @@ all of them through one executor: ``jobs`` local processes or a Dask cluster
 (``--scheduler``), each finished trial stored in the result cache. Writes into ``<out>``
 (default ``results/sweep``), atomically: ``sweep.csv/md`` (one row per grid point × trial:
 the axis values, best fitness and its parts, time), ``figure_sweep`` and ``summary.json``.
+With ``sweep.cases`` the grid is cases × axes and the table has a ``case`` column; with
+``sweep.report: readings`` the stage also writes ``readings.csv/md`` and
+``figure_readings`` (:mod:`dualarm_cli.report.readings`, paper §3.2–3.3, Tables 1–2).
 """
 
 from __future__ import annotations
@@ -64,24 +67,45 @@ def load_sweep(path: Path, overrides: list[str]) -> tuple[SweepStageConfig, list
     cfg = validate(SweepStageConfig, data, sources, overrides)
     base = {k: v for k, v in data.items() if k != "sweep"}
     axes = cfg.sweep.axes
+    cases = cfg.sweep.selected_cases
     source = sources.get("sweep", str(path))
     points = []
-    for index, combo in enumerate(itertools.product(*axes.values())):
+    grid = itertools.product(cases.items() or [None], itertools.product(*axes.values()))
+    for index, (case, combo) in enumerate(grid):
         values = dict(zip(axes, combo, strict=True))
         point = copy.deepcopy(base)
+        for key, value in (case[1] if case else {}).items():
+            _set(point, key, value)
         for key, value in values.items():
             _set(point, key, value)
         try:
             point_cfg = validate(OptimizeStageConfig, point, sources, overrides)
         except ConfigError as exc:
-            axis = next((k for k in axes if exc.field == k or exc.field.startswith(k + ".")), None)
-            if axis is None:
-                raise
-            raise ConfigError(
-                source, f"sweep.axes.{axis}", f"value {values[axis]!r}: {exc.message}"
-            ) from None
+            raise _point_error(exc, source, values, case) from None
+        if case:
+            values = {"case": case[0], **values}
         points.append(GridPoint(index, values, point_cfg))
     return cfg, points
+
+
+def _point_error(exc: ConfigError, source: str, values: dict, case) -> ConfigError:
+    """The point's error, naming the axis (or the case key) whose value it is about."""
+
+    def about(key: str) -> bool:
+        return exc.field == key or exc.field.startswith(key + ".")
+
+    axis = next((k for k in values if about(k)), None)
+    if axis is not None:
+        return ConfigError(source, f"sweep.axes.{axis}", f"value {values[axis]!r}: {exc.message}")
+    if case:
+        key = next((k for k in case[1] if about(k)), None)
+        if key is not None:
+            return ConfigError(
+                source,
+                f"sweep.cases.{case[0]}.{key}",
+                f"value {case[1][key]!r}: {exc.message}",
+            )
+    return exc
 
 
 def sweep_tasks(points: list[GridPoint]) -> tuple[list[TrialTask], list[int]]:
@@ -166,10 +190,14 @@ def run_from_cli(
         )
     wall = time.perf_counter() - started
     table = sweep_table(points, owner, outcomes)
-    axes = list(cfg.sweep.axes)
+    axes = list(points[0].values)
     summary = summarize(table, axes, wall, store)
     with open_run(out, "sweep", cfg, cfg.seed) as run:
         run.write_table("sweep", table)
         run.save_figure("figure_sweep", figure_sweep(table, axes, "Sweep: best fitness by axis"))
+        if cfg.sweep.report == "readings":
+            from dualarm_cli.report import readings
+
+            summary["readings"] = readings.write_readings(run, table, cfg.optimizer.scheme)
         run.write_json("summary.json", summary)
     return summary
