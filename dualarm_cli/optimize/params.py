@@ -126,6 +126,11 @@ class GAParams(_FromMapping):
                 f"GAParams: individual_steps must be distinct steps of {INDIVIDUAL_STEPS}, "
                 f"got {steps}"
             )
+        if self.individual_targets == "offspring" and not {6, 8} & set(steps):
+            raise DualarmError(
+                "GAParams: individual_targets=offspring optimizes the rows changed at steps "
+                f"6 and 8; individual_steps {steps} has neither"
+            )
         if self.max_evaluations < 0:
             raise DualarmError("GAParams: max_evaluations must be ≥ 0 (0 = no budget)")
         p1, p2 = self.feature_probabilities
