@@ -128,6 +128,17 @@ def test_minimize_log_is_newton_in_log_intervals():
     assert not np.allclose(lin[lin != pop], 0.3, atol=1e-4)  # in x it is not exact
 
 
+def test_minimize_log_leaves_unimproved_individuals_bit_for_bit():
+    """exp(log x) is not always x: a gene no step improved must come back as it was."""
+    pop = np.random.default_rng(8).uniform(0.05, 1.0, (400, 5))
+    flat = lambda P: np.ones(len(P))  # noqa: E731  no step lowers f
+    out, _ = newton_pass(
+        flat, pop, flat(pop), Bounds.uniform(5, 0.05, 1.0), 3, (0.0, 0.0), "minimize_log",
+        1e-6, np.random.default_rng(0),
+    )  # fmt: skip
+    assert np.array_equal(out, pop)
+
+
 @pytest.mark.parametrize("mode", ["printed", "minimize", "minimize_log"])
 @pytest.mark.parametrize("reading", ["index", "value"])
 @pytest.mark.parametrize("early_stop", [False, True])
@@ -218,6 +229,16 @@ def test_who_gets_the_individual_optimization_and_when(monkeypatch, fitness):  #
     assert calls(monkeypatch, fitness, individual_steps=(6, 8)) == [10] * 4
     offspring = calls(monkeypatch, fitness, individual_targets="offspring")
     assert 0 < len(offspring) <= 4 and max(offspring) < 10  # steps 6, 8 only; changed rows
+    # no crossover, every row mutated: offspring are optimized at step 8 only, all of them
+    mutated = calls(
+        monkeypatch,
+        fitness,
+        individual_targets="offspring",
+        crossover_probability=0.0,
+        mutation_probability_start=1.0,
+        mutation_probability_end=1.0,
+    )
+    assert mutated == [10, 10]
 
 
 def test_budget_stops_the_ga(fitness):  # noqa: F811

@@ -125,7 +125,8 @@ class SweepConfig(StrictModel):
         for key, values in v.items():
             problem = key_error(key)
             if problem:
-                raise ValueError(f"axis {key!r}: {problem}")
+                unknown = "" if key.split(".")[0] in NOT_SWEEPABLE else "unknown "
+                raise ValueError(f"{unknown}axis {key!r}: {problem}")
             if not values:
                 raise ValueError(f"axis {key!r} has no values")
             points *= len(values)
