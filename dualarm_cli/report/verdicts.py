@@ -274,12 +274,42 @@ def beyond_rows(root: Path) -> list[Verdict]:
     return rows
 
 
+def readings_rows(root: Path) -> list[Verdict]:
+    """The best reading of §3.2–3.3 for Table 1 and Table 2 (``results/readings``)."""
+    from dualarm_cli.errors import DualarmError
+    from dualarm_cli.report.readings import best_readings
+
+    try:
+        best = best_readings(root)
+    except DualarmError:
+        return []
+    rows = []
+    for table, label in (("table1", "Table 1"), ("table2", "Table 2")):
+        v = best.get(table)
+        if v is None:
+            continue
+        ours = ", ".join(f"scheme {s}: {_fmt(m)}" for s, m in v.medians.items())
+        paper_text = ", ".join(f"{_fmt(m)}" for m in v.paper_medians.values())
+        rows.append(
+            Verdict(
+                f"{label} by the best reading of §3.2 ({v.reading}; "
+                "all readings: readings/readings.md)",
+                paper_text,
+                ours,
+                "yes" if v.reproduces else "no",
+                "docs/optimize.md",
+            )
+        )
+    return rows
+
+
 def verdicts(root: Path) -> list[Verdict]:
     """Every claim's row for the results folder ``root``."""
     root = Path(root)
     return [
         *fitness_rows(root, "table1"),
         *fitness_rows(root, "table2"),
+        *readings_rows(root),
         *control_rows(root),
         *transport_rows(root),
         *speed_rows(root),
