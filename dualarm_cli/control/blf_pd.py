@@ -25,6 +25,7 @@ import numpy as np
 import pinocchio as pin
 
 from dualarm_cli import paper
+from dualarm_cli.control import blf_kernel
 from dualarm_cli.control.base import check_reference
 from dualarm_cli.control.reference import ErrorBounds, JointReference
 from dualarm_cli.errors import ModelError
@@ -221,9 +222,20 @@ class BLFController:
         self._q_d, self._dq_d = reference.q, reference.dq
         self._ka, self._kb = bounds.ka, bounds.kb
         self._c = g.k1 + barrier_rate(bounds.ka, bounds.kb, bounds.dka, bounds.dkb, g.beta)
-        self.v_hat = np.zeros(n)
-        self._e1, self._de1, self._e2, self._k, self._xi, self._tmp, self._tau = (
-            np.empty(n) for _ in range(7)
+        self._kernel = blf_kernel.compiled() if blf_kernel.use_numba() else None
+        # τ and v̂ share one (2, dof) buffer: the compiled step takes few arguments, each
+        # array argument costing a fraction of a microsecond to unbox
+        self._state = np.zeros((2, n))
+        self._tau, self.v_hat = self._state[0], self._state[1]
+        self._zero_gravity = np.zeros(n)
+        if self._kernel is not None:
+            self._table = blf_kernel.time_table(self._q_d, self._dq_d, self._c, self._ka, self._kb)
+            self._consts = blf_kernel.constants(g, self.dt)
+            self._law = blf_kernel.LAW_CODES[g.adaptive_law]
+            self._p, self._xi_max = int(g.p), float(g.xi_max)
+            return
+        self._e1, self._de1, self._e2, self._k, self._xi, self._tmp = (
+            np.empty(n) for _ in range(6)
         )
         self._pos = np.empty(n, bool)
         # Every per-step operand is an array: numpy's array-array ufuncs are the cheapest.
@@ -235,7 +247,27 @@ class BLFController:
         self._k3_dt, self._decay = np.full(n, g.k3 * dt), np.full(n, 1.0 - g.k4 * dt)
         self._k4_dt = np.full(n, g.k4 * dt)
 
+    @property
+    def backend(self) -> str:
+        """``numba`` (the compiled step) or ``numpy`` (the reference), as chosen at start."""
+        return "numpy" if getattr(self, "_kernel", None) is None else "numba"
+
     def torque(self, k: int, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        if self._kernel is None:
+            return self._torque_numpy(k, q, dq)
+        gravity = self.gravity  # read each step: the load estimator swaps it mid-run
+        g = (
+            self._zero_gravity
+            if gravity is None
+            else pin.computeGeneralizedGravity(gravity.model, gravity.data, q)
+        )
+        self._kernel(
+            k, q, dq, self._table, self._consts, self._state, g, self._p, self._law, self._xi_max
+        )
+        return self._tau
+
+    def _torque_numpy(self, k: int, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """The NumPy reference of the compiled step (same operations, same order)."""
         g, e1, de1, e2, kk, xi, tmp, tau = (
             self.gains,
             self._e1,

@@ -22,8 +22,10 @@ import numpy as np
 
 from dualarm_cli._mujoco import mujoco
 from dualarm_cli.control.base import JointController
+from dualarm_cli.control.blf_kernel import use_numba
 from dualarm_cli.control.reference import ErrorBounds, JointReference
 from dualarm_cli.errors import ModelError, SimulationError
+from dualarm_cli.sim import step_kernel
 from dualarm_cli.sim.perturbations import SensorNoise
 from dualarm_cli.sim.scene import ArmSlot
 
@@ -152,19 +154,24 @@ class _Slot:
         self.ctrl, self.qfrc = data.ctrl[s.act], data.qfrc_applied[s.dof]
         self.tau_lo, self.tau_hi = -s.tau_max, s.tau_max
         w = len(s.q_lower)  # joints of the slot: 7 for one arm, 14 for both arms stacked
-        self.log_q, self.log_dq, self.log_tau = (np.zeros((n, w)) for _ in range(3))
+        # one (n, 3, w) log and one (n, 2, w) band: the compiled step takes few arguments
+        self.log = np.zeros((n, 3, w))
+        self.log_q, self.log_dq, self.log_tau = self.log[:, 0], self.log[:, 1], self.log[:, 2]
         self.m1, self.m2, self.qm, self.dqm = (np.empty(w) for _ in range(4))
         stop = task.stop_at_barrier
         barrier = getattr(task.controller, "uses_barrier", False)
         self.stop_barrier = barrier if stop is None else stop
-        self.lo = np.broadcast_to(s.q_lower - margin, (n, w))
-        self.hi = np.broadcast_to(s.q_upper + margin, (n, w))
+        self.band = np.empty((n, 2, w))
+        self.band[:, 0] = s.q_lower - margin
+        self.band[:, 1] = s.q_upper + margin
         if self.stop_barrier:
             if task.bounds is None:
                 raise ModelError(f"task {self.name!r} stops at the barrier but has no bounds")
             q_d = task.reference.q[:n]
-            self.lo = np.maximum(self.lo, q_d - task.bounds.ka[:n])
-            self.hi = np.minimum(self.hi, q_d + task.bounds.kb[:n])
+            np.maximum(self.band[:, 0], q_d - task.bounds.ka[:n], out=self.band[:, 0])
+            np.minimum(self.band[:, 1], q_d + task.bounds.kb[:n], out=self.band[:, 1])
+        self.lo, self.hi = self.band[:, 0], self.band[:, 1]
+        self.limits = np.stack([self.tau_lo, self.tau_hi]).astype(float)
         self.noise_q = None if task.noise is None else task.noise.q
         self.noise_dq = None if task.noise is None else task.noise.dq
         self.disturbance = task.disturbance
@@ -176,6 +183,7 @@ class _CheckFailedError(Exception):
 
     def __init__(self, kind: str, slot: _Slot, joint: int, detail: str) -> None:
         self.kind, self.slot, self.joint, self.detail = kind, slot, joint, detail
+        self.k = 0  # the failing control step, set by the loop
 
 
 def _check_task(task: SlotTask, n: int) -> None:
@@ -239,28 +247,30 @@ def simulate(
     slots = [_Slot(t, data, n, settings.joint_limit_margin_rad) for t in tasks]
     for s in slots:
         s.task.controller.start(s.task.reference, s.task.bounds, settings.control_dt_s)
-    warnings = [data.warning[int(w)] for w in _BAD_STATE]
-    warn0 = sum(w.number for w in warnings)
+    kernels = step_kernel.compiled() if use_numba() else None
+    warn = data.warning.number  # a view: the counts MuJoCo raises on a bad state
+    w0, w1, w2 = (int(w) for w in _BAD_STATE)
+    warn0 = int(warn[w0] + warn[w1] + warn[w2])
     t0 = data.time
+    loop = _loop_numpy if kernels is None else _loop_compiled
     started = time.perf_counter()
-    k = 0
     try:
-        for k in range(n):
-            for s in slots:  # every slot's state is logged before any check can fail
-                s.log_q[k] = s.q
-                s.log_dq[k] = s.dq
-            for s in slots:
-                _control_step(s, k)
-            for _ in range(sub):
-                mujoco.mj_step(model, data)
-            if warnings[0].number + warnings[1].number + warnings[2].number != warn0:
-                _raise_unstable(slots, warnings)
-            if on_step is not None and on_step_every and k % on_step_every == 0:
-                on_step(k, data)
-            if progress is not None and k % progress_every == progress_every - 1:
-                progress()
+        loop(
+            model,
+            data,
+            slots,
+            n,
+            sub,
+            kernels,
+            (warn, w0, w1, w2, warn0),
+            on_step,
+            on_step_every,
+            progress,
+            progress_every,
+        )
     except _CheckFailedError as f:
         wall = time.perf_counter() - started
+        k = f.k
         t_fail = t0 + k * settings.control_dt_s
         result = _result(slots, k + 1, settings, False, wall, t0)
         raise BlowUpError(
@@ -272,6 +282,86 @@ def simulate(
             result,
         ) from None
     return _result(slots, n, settings, True, time.perf_counter() - started, t0)
+
+
+def _loop_compiled(
+    model, data, slots, n, sub, kernels, warn, on_step, on_step_every, progress, progress_every
+) -> None:
+    """The control loop with the compiled checks and logging (:mod:`.step_kernel`)."""
+    check, clip, step = kernels.log_and_check, kernels.log_and_clip, mujoco.mj_step
+    counts, w0, w1, w2, warn0 = warn
+    hook = on_step is not None and on_step_every > 0
+    single = len(slots) == 1
+    s0 = slots[0]
+    k = 0
+    try:
+        for k in range(n):
+            if single:  # the common case: one slot (both arms stacked), no inner loops
+                if not check(k, s0.q, s0.dq, s0.band, s0.log):
+                    _raise_state(s0, k)
+                _actuate(s0, k, clip)
+            else:
+                # every slot's state is logged before any check can fail
+                ok = [check(k, s.q, s.dq, s.band, s.log) for s in slots]
+                for s, good in zip(slots, ok, strict=True):
+                    if not good:
+                        _raise_state(s, k)
+                    _actuate(s, k, clip)
+            if sub == 1:
+                step(model, data)
+            else:
+                for _ in range(sub):
+                    step(model, data)
+            if counts[w0] + counts[w1] + counts[w2] != warn0:
+                _raise_unstable(slots, data.warning)
+            if hook and k % on_step_every == 0:
+                on_step(k, data)
+            if progress is not None and k % progress_every == progress_every - 1:
+                progress()
+    except _CheckFailedError as f:
+        f.k = k
+        raise
+
+
+def _actuate(s: _Slot, k: int, clip) -> None:
+    """Measure, control, log and clip one slot at step k (compiled path)."""
+    if s.noise_q is None:
+        tau = s.torque(k, s.q, s.dq)
+    else:
+        np.add(s.q, s.noise_q[k], out=s.qm)
+        np.add(s.dq, s.noise_dq[k], out=s.dqm)
+        tau = s.torque(k, s.qm, s.dqm)
+    j = clip(k, tau, s.log, s.limits, s.ctrl)
+    if j >= 0:
+        raise _CheckFailedError("nan", s, j, "controller returned a non-finite torque")
+    if s.disturbance is not None:
+        s.qfrc[:] = s.disturbance[k]
+
+
+def _loop_numpy(
+    model, data, slots, n, sub, kernels, warn, on_step, on_step_every, progress, progress_every
+) -> None:
+    """The control loop in NumPy (``DUALARM_KERNEL=numpy`` or no numba): the reference."""
+    counts, w0, w1, w2, warn0 = warn
+    k = 0
+    try:
+        for k in range(n):
+            for s in slots:  # every slot's state is logged before any check can fail
+                s.log_q[k] = s.q
+                s.log_dq[k] = s.dq
+            for s in slots:
+                _control_step(s, k)
+            for _ in range(sub):
+                mujoco.mj_step(model, data)
+            if counts[w0] + counts[w1] + counts[w2] != warn0:
+                _raise_unstable(slots, data.warning)
+            if on_step is not None and on_step_every and k % on_step_every == 0:
+                on_step(k, data)
+            if progress is not None and k % progress_every == progress_every - 1:
+                progress()
+    except _CheckFailedError as f:
+        f.k = k
+        raise
 
 
 def _control_step(s: _Slot, k: int) -> None:
@@ -299,7 +389,7 @@ def _control_step(s: _Slot, k: int) -> None:
 
 
 def _raise_unstable(slots: list[_Slot], warnings) -> None:
-    dof = max(warnings, key=lambda w: w.number).lastinfo
+    dof = max((warnings[int(w)] for w in _BAD_STATE), key=lambda w: w.number).lastinfo
     for s in slots:
         sl = s.task.slot.dof
         if sl.start <= dof < sl.stop:

@@ -1,0 +1,97 @@
+"""Compiled per-step checks and logging of the closed-loop runner (paper §6, issue 12).
+
+Each control step the runner (:mod:`dualarm_cli.sim.runner`) logs a slot's true state,
+checks it against the allowed band (finite, inside the joint limits and — for barrier
+controllers — inside ``(θd − k_a, θd + k_b)``), and after the controller logs the commanded
+torque and clips it to the motors' range. In NumPy that is about ten ufunc calls on
+7- or 14-element arrays; the two functions here do each half in one compiled pass. They
+only copy, compare and clip, so the logs are bit-identical to the NumPy path's.
+
+Numba is imported here and nowhere else in :mod:`dualarm_cli.sim`, by :func:`compiled`,
+on the first run (machine code cached on disk beside this file). ``DUALARM_KERNEL=numpy``
+(:func:`dualarm_cli.control.blf_kernel.use_numba`) selects the NumPy path instead.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from functools import cache
+from typing import NamedTuple
+
+
+def log_and_check(k, q, dq, band, log):  # pragma: no cover
+    """Logs ``q, dq`` into ``log[k, 0:2]``; whether the state is inside ``band[k]``.
+
+    Plain Python written for numba.
+
+    Args:
+        k: Control step. q, dq: True joint state [rad], [rad/s] (w,).
+        band: Allowed positions, ``band[k, 0]`` lower and ``band[k, 1]`` upper [rad] (n, 2, w).
+        log: ``[q, dq, τ_cmd]`` per step (n, 3, w).
+
+    Returns:
+        ``True`` when every joint is strictly inside its band and ``Σ dq² < 1e30`` (both
+        fail on NaN, as the NumPy check does).
+    """
+    ok = True
+    ss = 0.0
+    for j in range(q.shape[0]):
+        x, v = q[j], dq[j]
+        log[k, 0, j] = x
+        log[k, 1, j] = v
+        if not (band[k, 1, j] - x > 0.0 and x - band[k, 0, j] > 0.0):
+            ok = False
+        ss += v * v
+    return ok and ss < 1e30
+
+
+def log_and_clip(k, tau, log, limits, ctrl):  # pragma: no cover
+    """Logs ``tau`` into ``log[k, 2]`` and writes it clipped to ``limits`` into ``ctrl``.
+
+    Args:
+        k: Control step. tau: Commanded torques [N·m] (w,). log: As in :func:`log_and_check`.
+        limits: ``[−τ_max, τ_max]`` [N·m] (2, w). ctrl: MuJoCo's ``ctrl`` of the slot (w,).
+
+    Returns:
+        The first joint whose clipped torque is not finite, or −1.
+    """
+    bad = -1
+    for j in range(tau.shape[0]):
+        x = tau[j]
+        log[k, 2, j] = x
+        if x > limits[1, j]:  # NaN stays NaN, as through np.minimum/np.maximum
+            x = limits[1, j]
+        if x < limits[0, j]:
+            x = limits[0, j]
+        ctrl[j] = x
+        if bad < 0 and not math.isfinite(x):
+            bad = j
+    return bad
+
+
+class StepKernels(NamedTuple):
+    """The compiled :func:`log_and_check` and :func:`log_and_clip`."""
+
+    log_and_check: object
+    log_and_clip: object
+
+
+@cache
+def compiled() -> StepKernels | None:
+    """Both kernels compiled once per process, or ``None`` when numba is not installed."""
+    try:
+        import numba
+    except ImportError:
+        return None
+    try:
+        jit = numba.njit(cache=True, nogil=True)
+        return StepKernels(jit(log_and_check), jit(log_and_clip))
+    except RuntimeError as exc:  # numba found no writable cache folder
+        warnings.warn(
+            f"numba cannot cache the runner's kernels ({exc}); compiling them in memory",
+            RuntimeWarning,
+            stacklevel=2,
+        )
+        jit = numba.njit(cache=False, nogil=True)
+        return StepKernels(jit(log_and_check), jit(log_and_clip))
