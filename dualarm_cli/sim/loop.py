@@ -1,0 +1,222 @@
+"""The closed loop's per-step work: checks, measurement, control, actuation (paper §6).
+
+:func:`dualarm_cli.sim.runner.simulate` prepares one :class:`Slot` per task and runs one of
+two loops: :func:`loop_compiled` (the checks and logging of each step in
+:mod:`.step_kernel`, default) or :func:`loop_numpy` (the same in NumPy, the reference,
+``DUALARM_KERNEL=numpy``). Both give bit-identical logs. A failed check raises
+:class:`CheckFailedError` carrying the step; the runner turns it into its ``BlowUpError``.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from dualarm_cli._mujoco import mujoco
+from dualarm_cli.errors import ModelError
+
+if TYPE_CHECKING:
+    from dualarm_cli.sim.runner import SlotTask
+
+BAD_STATE = (
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_BADQACC,
+)
+
+
+class Slot:
+    """Per-task views into MjData, preallocated buffers and the allowed band.
+
+    ``lo[k], hi[k]`` (n, w) are the joint range (plus margin), intersected with the output
+    bounds ``(θd − k_a, θd + k_b)`` when the task stops at the barrier, so one comparison
+    per step checks finiteness, joint limits and the barrier; the cause is diagnosed only
+    when it fails.
+    """
+
+    def __init__(self, task: SlotTask, data: mujoco.MjData, n: int, margin: float) -> None:
+        s = task.slot
+        # name and uses_barrier are optional for plug-in controllers (control.plugin)
+        self.name = task.name or getattr(task.controller, "name", "")
+        self.task, self.margin = task, margin
+        self.q, self.dq = data.qpos[s.qpos], data.qvel[s.dof]
+        self.ctrl, self.qfrc = data.ctrl[s.act], data.qfrc_applied[s.dof]
+        self.tau_lo, self.tau_hi = -s.tau_max, s.tau_max
+        w = len(s.q_lower)  # joints of the slot: 7 for one arm, 14 for both arms stacked
+        # one (n, 3, w) log and one (n, 2, w) band: the compiled step takes few arguments
+        self.log = np.zeros((n, 3, w))
+        self.log_q, self.log_dq, self.log_tau = self.log[:, 0], self.log[:, 1], self.log[:, 2]
+        self.m1, self.m2, self.qm, self.dqm = (np.empty(w) for _ in range(4))
+        stop = task.stop_at_barrier
+        barrier = getattr(task.controller, "uses_barrier", False)
+        self.stop_barrier = barrier if stop is None else stop
+        self.band = np.empty((n, 2, w))
+        self.band[:, 0] = s.q_lower - margin
+        self.band[:, 1] = s.q_upper + margin
+        if self.stop_barrier:
+            if task.bounds is None:
+                raise ModelError(f"task {self.name!r} stops at the barrier but has no bounds")
+            q_d = task.reference.q[:n]
+            np.maximum(self.band[:, 0], q_d - task.bounds.ka[:n], out=self.band[:, 0])
+            np.minimum(self.band[:, 1], q_d + task.bounds.kb[:n], out=self.band[:, 1])
+        self.lo, self.hi = self.band[:, 0], self.band[:, 1]
+        self.limits = np.stack([self.tau_lo, self.tau_hi]).astype(float)
+        self.noise_q = None if task.noise is None else task.noise.q
+        self.noise_dq = None if task.noise is None else task.noise.dq
+        self.disturbance = task.disturbance
+        self.torque = task.controller.torque
+
+
+class CheckFailedError(Exception):
+    """A failed check inside the loop (the runner turns it into its ``BlowUpError``)."""
+
+    def __init__(self, kind: str, slot: Slot, joint: int, detail: str) -> None:
+        self.kind, self.slot, self.joint, self.detail = kind, slot, joint, detail
+        self.k = 0  # the failing control step, set by the loop
+
+
+def loop_compiled(
+    model, data, slots, n, sub, kernels, warn, on_step, on_step_every, progress, progress_every
+) -> None:
+    """The control loop with the compiled checks and logging (:mod:`.step_kernel`)."""
+    check, clip, step = kernels.log_and_check, kernels.log_and_clip, mujoco.mj_step
+    counts, w0, w1, w2, warn0 = warn
+    hook = on_step is not None and on_step_every > 0
+    single = len(slots) == 1
+    s0 = slots[0]
+    k = 0
+    try:
+        for k in range(n):
+            if single:  # the common case: one slot (both arms stacked), no inner loops
+                if not check(k, s0.q, s0.dq, s0.band, s0.log):
+                    _raise_state(s0, k)
+                _actuate(s0, k, clip)
+            else:
+                # every slot's state is logged before any check can fail
+                ok = [check(k, s.q, s.dq, s.band, s.log) for s in slots]
+                for s, good in zip(slots, ok, strict=True):
+                    if not good:
+                        _raise_state(s, k)
+                    _actuate(s, k, clip)
+            if sub == 1:
+                step(model, data)
+            else:
+                for _ in range(sub):
+                    step(model, data)
+            if counts[w0] + counts[w1] + counts[w2] != warn0:
+                _raise_unstable(slots, data.warning)
+            if hook and k % on_step_every == 0:
+                on_step(k, data)
+            if progress is not None and k % progress_every == progress_every - 1:
+                progress()
+    except CheckFailedError as f:
+        f.k = k
+        raise
+
+
+def _actuate(s: Slot, k: int, clip) -> None:
+    """Measure, control, log and clip one slot at step k (compiled path)."""
+    if s.noise_q is None:
+        tau = s.torque(k, s.q, s.dq)
+    else:
+        np.add(s.q, s.noise_q[k], out=s.qm)
+        np.add(s.dq, s.noise_dq[k], out=s.dqm)
+        tau = s.torque(k, s.qm, s.dqm)
+    j = clip(k, tau, s.log, s.limits, s.ctrl)
+    if j >= 0:
+        raise CheckFailedError("nan", s, j, "controller returned a non-finite torque")
+    if s.disturbance is not None:
+        s.qfrc[:] = s.disturbance[k]
+
+
+def loop_numpy(
+    model, data, slots, n, sub, kernels, warn, on_step, on_step_every, progress, progress_every
+) -> None:
+    """The control loop in NumPy (``DUALARM_KERNEL=numpy`` or no numba): the reference."""
+    counts, w0, w1, w2, warn0 = warn
+    k = 0
+    try:
+        for k in range(n):
+            for s in slots:  # every slot's state is logged before any check can fail
+                s.log_q[k] = s.q
+                s.log_dq[k] = s.dq
+            for s in slots:
+                _control_step(s, k)
+            for _ in range(sub):
+                mujoco.mj_step(model, data)
+            if counts[w0] + counts[w1] + counts[w2] != warn0:
+                _raise_unstable(slots, data.warning)
+            if on_step is not None and on_step_every and k % on_step_every == 0:
+                on_step(k, data)
+            if progress is not None and k % progress_every == progress_every - 1:
+                progress()
+    except CheckFailedError as f:
+        f.k = k
+        raise
+
+
+def _control_step(s: Slot, k: int) -> None:
+    """Check, measure, control, actuate one slot at step k (the loop's hot path)."""
+    q, dq, m1 = s.q, s.dq, s.m1
+    np.subtract(s.hi[k], q, out=m1)
+    np.subtract(q, s.lo[k], out=s.m2)
+    np.minimum(m1, s.m2, out=m1)
+    if not (m1.min() > 0.0 and float(dq @ dq) < 1e30):
+        _raise_state(s, k)
+    if s.noise_q is None:
+        tau = s.torque(k, q, dq)
+    else:
+        np.add(q, s.noise_q[k], out=s.qm)
+        np.add(dq, s.noise_dq[k], out=s.dqm)
+        tau = s.torque(k, s.qm, s.dqm)
+    s.log_tau[k] = tau
+    np.minimum(tau, s.tau_hi, out=s.ctrl)  # clip to ctrlrange (np.clip is slower)
+    np.maximum(s.ctrl, s.tau_lo, out=s.ctrl)
+    if not float(s.ctrl @ s.ctrl) < 1e30:  # NaN survives the clip
+        j = int(np.argmax(~np.isfinite(s.ctrl)))
+        raise CheckFailedError("nan", s, j, "controller returned a non-finite torque")
+    if s.disturbance is not None:
+        s.qfrc[:] = s.disturbance[k]
+
+
+def _raise_unstable(slots: list[Slot], warnings) -> None:
+    dof = max((warnings[int(w)] for w in BAD_STATE), key=lambda w: w.number).lastinfo
+    for s in slots:
+        sl = s.task.slot.dof
+        if sl.start <= dof < sl.stop:
+            raise CheckFailedError(
+                "unstable",
+                s,
+                dof - sl.start,
+                "MuJoCo found a non-finite or huge state (and reset it)",
+            )
+    raise CheckFailedError("unstable", slots[0], 0, f"MuJoCo found a non-finite state at dof {dof}")
+
+
+def _raise_state(s: Slot, k: int) -> None:
+    """Names the failed check at step k: non-finite state, joint limit, else the barrier."""
+    q, dq, slot = s.q, s.dq, s.task.slot
+    bad = ~np.isfinite(q) | ~np.isfinite(dq)
+    if bad.any():
+        raise CheckFailedError("nan", s, int(np.argmax(bad)), "state is not finite")
+    beyond = (q <= slot.q_lower - s.margin) | (q >= slot.q_upper + s.margin)
+    if beyond.any() or not s.stop_barrier:
+        j = int(np.argmax(np.maximum(slot.q_lower - q, q - slot.q_upper)))
+        raise CheckFailedError(
+            "joint_limit",
+            s,
+            j,
+            f"joint beyond its limit (q = {q[j]:.4f} rad, "
+            f"range [{slot.q_lower[j]:.4f}, {slot.q_upper[j]:.4f}] rad)",
+        )
+    b = s.task.bounds
+    e1 = q - s.task.reference.q[k]
+    j = int(np.argmin(np.minimum(b.kb[k] - e1, e1 + b.ka[k])))
+    raise CheckFailedError(
+        "barrier",
+        s,
+        j,
+        f"position error left the barrier (e1 = {e1[j]:.4g} rad, "
+        f"allowed ({-b.ka[k, j]:.4g}, {b.kb[k, j]:.4g}) rad)",
+    )
