@@ -3,11 +3,13 @@
 For each controller of the default experiment, the median over ``repeats`` of simulated
 time over wall time of the nominal run (controller in the loop, every check on), against
 the baseline of MuJoCo stepping the same model for the same number of steps with zero
-torque, and the median cost of one controller call outside the loop.
+torque, and the median cost of one controller call outside the loop (for the proposed law
+also with its NumPy reference, ``DUALARM_KERNEL=numpy``).
 """
 
 from __future__ import annotations
 
+import os
 import time
 from pathlib import Path
 
@@ -18,6 +20,7 @@ from dualarm_cli._mujoco import mujoco
 from dualarm_cli.bench import COLUMNS
 from dualarm_cli.config.base import load_config
 from dualarm_cli.config.control import ControlStageConfig
+from dualarm_cli.control.blf_kernel import ENV
 from dualarm_cli.pipeline.control import Case, build_controller, prepare, run_case
 from dualarm_cli.sim import build_model
 
@@ -34,9 +37,17 @@ def _zero_torque_rtf(cfg: ControlStageConfig, n: int) -> float:
     return n * cfg.simulation.substeps * cfg.simulation.timestep_s / (time.perf_counter() - started)
 
 
-def _step_cost_us(setup, run, calls: int = 5000) -> float:
-    ctrl = build_controller(setup, run)
-    ctrl.start(setup.reference, setup.bounds, setup.settings.control_dt_s)
+def _step_cost_us(setup, run, calls: int = 5000, backend: str = "numba") -> float:
+    old = os.environ.get(ENV)
+    os.environ[ENV] = backend  # read by the controller's start()
+    try:
+        ctrl = build_controller(setup, run)
+        ctrl.start(setup.reference, setup.bounds, setup.settings.control_dt_s)
+    finally:
+        if old is None:
+            os.environ.pop(ENV, None)
+        else:
+            os.environ[ENV] = old
     q, dq = setup.reference.q[0] + 0.01, setup.reference.dq[0].copy()
     started = time.perf_counter()
     for k in range(calls):
@@ -88,4 +99,22 @@ def run(repeats: int) -> pd.DataFrame:
                 "note": "controller call outside the loop",
             }
         )
+        if name == "blf":  # the NumPy reference of the compiled law, beside it
+            ref = float(
+                np.median(
+                    [_step_cost_us(setup, runs[name], backend="numpy") for _ in range(repeats)]
+                )
+            )
+            rows.append(
+                {
+                    "section": "control",
+                    "benchmark": "step_cost_blf_numpy_reference",
+                    "median": ref,
+                    "unit": "us/call",
+                    "baseline": "step_cost_blf",
+                    "baseline_median": cost,
+                    "ratio": ref / cost,
+                    "note": "DUALARM_KERNEL=numpy: the law's ~25 ufunc calls per step",
+                }
+            )
     return pd.DataFrame(rows, columns=COLUMNS)

@@ -1,18 +1,24 @@
-"""Benchmark of the transport stage: real-time factor of the whole lift (issue 5).
+"""Benchmark of the transport stage: real-time factor of the whole lift (issues 5, 12).
 
 For the proposed controller and PD on the default experiment (both arms as one 14-joint
 slot, the default), and for the proposed controller with one slot per arm, the median over
 ``repeats`` of simulated time over wall time of the closed loop — controllers, checks,
 logging and the box-state recorder in the loop; the reference, the replay of the box and
 rendering excluded — against MuJoCo stepping the same prepared scene (welds engaged) for
-the same number of steps with zero torque. Also the time to build both arms' reference
-(the slave's IK at every control step). The issue's target: ≥ 20× on one core (the
-paper's Gazebo ran at 0.92–0.97×).
+the same number of steps with zero torque, each repeat running the baseline and the runs
+side by side. Also the time to build both arms' reference (the slave's IK at every control
+step). The target (issue 12 item 6): the proposed law's lift at ≥ 50× on one core, where
+MuJoCo alone ran about 84× (issue 5 asked for 20×; the paper's Gazebo ran at 0.92–0.97×).
+On a slower machine the share of MuJoCo's own rate (≥ 50/84) is the comparable figure.
+``blf_numpy_reference`` is the same lift with the NumPy law and checks
+(``DUALARM_KERNEL=numpy``): the loop before the compiled step, measured side by side.
 """
 
 from __future__ import annotations
 
+import os
 import time
+from contextlib import contextmanager
 from pathlib import Path
 
 import numpy as np
@@ -23,11 +29,15 @@ from dualarm_cli._mujoco import mujoco
 from dualarm_cli.bench import COLUMNS
 from dualarm_cli.config.base import load_config
 from dualarm_cli.config.transport import TransportStageConfig
+from dualarm_cli.control.blf_kernel import ENV
 from dualarm_cli.pipeline.transport import prepare
 from dualarm_cli.pipeline.transport_run import run_transport, scene_for
 
 EXPERIMENT = Path("experiments/transport.yaml")
-TARGET = 20.0
+#: Issue 12 item 6: the lift with the proposed law at >= 50x real time, logging included ...
+TARGET = 50.0
+#: ... on the machine where MuJoCo alone ran the same scene at about 84x.
+REFERENCE_ZERO_TORQUE = 84.0
 
 
 def _zero_torque_rtf(setup) -> float:
@@ -53,7 +63,11 @@ def _config(overrides: list[str]) -> TransportStageConfig:
 
 
 def run(repeats: int) -> pd.DataFrame:
-    """Rows of :data:`dualarm_cli.bench.COLUMNS` for the transport section."""
+    """Rows of :data:`dualarm_cli.bench.COLUMNS` for the transport section.
+
+    Each repeat runs MuJoCo's zero-torque baseline and then every measured run, so a
+    change of the machine's load shifts both sides alike; medians over the repeats.
+    """
     cfg = _config([])
     started = time.perf_counter()
     setup = prepare(cfg)
@@ -61,29 +75,37 @@ def run(repeats: int) -> pd.DataFrame:
     per_arm = prepare(_config(["simulation.stacked_arms=false"]))
     runs = {r.name: r for r in cfg.runs}
     duration, n = float(setup.reference.t[-1]), setup.settings.n_steps
-    base = float(np.median([_zero_torque_rtf(setup) for _ in range(repeats)]))
-    gazebo = "-".join(f"{x:g}" for x in paper.GAZEBO_REAL_TIME_FACTOR) + "x"
-    rows = []
-    for label, s, name in (
+    cases = (
         ("blf", setup, cfg.proposed_run),
         ("pd", setup, cfg.baseline_run or "pd"),
         ("blf_one_slot_per_arm", per_arm, cfg.proposed_run),
-    ):
-        rtf = float(
-            np.median([run_transport(s, runs[name]).real_time_factor for _ in range(repeats)])
-        )
+        ("blf_numpy_reference", setup, cfg.proposed_run),
+    )
+    run_transport(setup, runs[cfg.proposed_run])  # compiles (or loads) the kernels first
+    zero, rtf = [], {label: [] for label, _, _ in cases}
+    for _ in range(repeats):
+        zero.append(_zero_torque_rtf(setup))
+        for label, s, name in cases:
+            with _backend("numpy" if label.endswith("numpy_reference") else "numba"):
+                rtf[label].append(run_transport(s, runs[name]).real_time_factor)
+    base = float(np.median(zero))
+    gazebo = "-".join(f"{x:g}" for x in paper.GAZEBO_REAL_TIME_FACTOR) + "x"
+    rows = []
+    for label, _, _ in cases:
+        med = float(np.median(rtf[label]))
         rows.append(
             {
                 "section": "transport",
                 "benchmark": f"rtf_lift_{duration:.1f}s_{label}",
-                "median": rtf,
+                "median": med,
                 "unit": "x real time",
                 "baseline": "mujoco_zero_torque",
                 "baseline_median": base,
-                "ratio": rtf / base,
-                "note": f"target >= {TARGET:g}x ({'met' if rtf >= TARGET else 'NOT met'}); "
+                "ratio": med / base,
+                "note": f"{_verdict(med, base) if label == 'blf' else ''}"
                 f"{n} control steps at {cfg.simulation.control_rate_hz:g} Hz, both arms, "
-                f"1 core, rendering excluded; paper (Gazebo) {gazebo}",
+                f"logging and state recorder in the loop, 1 core, rendering excluded; "
+                f"paper (Gazebo) {gazebo}",
             }
         )
     rows.append(
@@ -99,3 +121,29 @@ def run(repeats: int) -> pd.DataFrame:
         }
     )
     return pd.DataFrame(rows, columns=COLUMNS)
+
+
+@contextmanager
+def _backend(name: str):
+    """``DUALARM_KERNEL`` set to ``name`` inside the block (read when a run starts)."""
+    old = os.environ.get(ENV)
+    os.environ[ENV] = name
+    try:
+        yield
+    finally:
+        if old is None:
+            os.environ.pop(ENV, None)
+        else:
+            os.environ[ENV] = old
+
+
+def _verdict(rtf: float, base: float) -> str:
+    """The issue's target, absolute and as the share of MuJoCo alone it implies."""
+    met = "met" if rtf >= TARGET else "missed"
+    share = TARGET / REFERENCE_ZERO_TORQUE
+    rel = "met" if rtf / base >= share else "missed"
+    return (
+        f"target >= {TARGET:g}x: {met}; MuJoCo alone here {base:.3g}x, the lift at "
+        f"{rtf / base:.2f} of it (>= {share:.2f} = {TARGET:g}/{REFERENCE_ZERO_TORQUE:g}, "
+        f"the target where MuJoCo alone ran {REFERENCE_ZERO_TORQUE:g}x: {rel}); "
+    )
