@@ -5,12 +5,13 @@ slot, the default), and for the proposed controller with one slot per arm, the m
 ``repeats`` of simulated time over wall time of the closed loop — controllers, checks,
 logging and the box-state recorder in the loop; the reference, the replay of the box and
 rendering excluded — against MuJoCo stepping the same prepared scene (welds engaged) for
-the same number of steps with zero torque, each repeat running the baseline and the runs
-side by side. Also the time to build both arms' reference (the slave's IK at every control
-step). The target (issue 12 item 6): the proposed law's lift at ≥ 50× on one core, where
-MuJoCo alone ran about 84× (issue 5 asked for 20×; the paper's Gazebo ran at 0.92–0.97×).
-On a slower machine the share of MuJoCo's own rate (≥ 50/84) is the comparable figure.
-``blf_numpy_reference`` is the same lift with the NumPy law and checks
+the same number of steps with zero torque, each run paired with its own zero-torque run.
+Also the time to build both arms' reference (the slave's IK at every control step).
+
+The target (issue 12 item 6): the proposed law's lift at ≥ 50× on one core, where MuJoCo
+alone ran about 84× (issue 5 asked for 20×; the paper's Gazebo ran at 0.92–0.97×). On a
+slower or busier machine the share of MuJoCo's own rate (≥ 50/84) is the comparable
+figure. ``blf_numpy_reference`` is the same lift with the NumPy law and checks
 (``DUALARM_KERNEL=numpy``): the loop before the compiled step, measured side by side.
 """
 
@@ -65,8 +66,9 @@ def _config(overrides: list[str]) -> TransportStageConfig:
 def run(repeats: int) -> pd.DataFrame:
     """Rows of :data:`dualarm_cli.bench.COLUMNS` for the transport section.
 
-    Each repeat runs MuJoCo's zero-torque baseline and then every measured run, so a
-    change of the machine's load shifts both sides alike; medians over the repeats.
+    Each measured run follows its own zero-torque run of the same scene, so a change of the
+    machine's load shifts both sides of a pair alike; ``ratio`` is the median of the pairs'
+    ratios, ``median`` and ``baseline_median`` the medians of each side.
     """
     cfg = _config([])
     started = time.perf_counter()
@@ -82,17 +84,22 @@ def run(repeats: int) -> pd.DataFrame:
         ("blf_numpy_reference", setup, cfg.proposed_run),
     )
     run_transport(setup, runs[cfg.proposed_run])  # compiles (or loads) the kernels first
+    # each run right after its own zero-torque run: the ratio of a pair sees the same load
     zero, rtf = [], {label: [] for label, _, _ in cases}
+    ratio = {label: [] for label, _, _ in cases}
     for _ in range(repeats):
-        zero.append(_zero_torque_rtf(setup))
         for label, s, name in cases:
+            z = _zero_torque_rtf(setup)
             with _backend("numpy" if label.endswith("numpy_reference") else "numba"):
-                rtf[label].append(run_transport(s, runs[name]).real_time_factor)
+                r = run_transport(s, runs[name]).real_time_factor
+            zero.append(z)
+            rtf[label].append(r)
+            ratio[label].append(r / z)
     base = float(np.median(zero))
     gazebo = "-".join(f"{x:g}" for x in paper.GAZEBO_REAL_TIME_FACTOR) + "x"
     rows = []
     for label, _, _ in cases:
-        med = float(np.median(rtf[label]))
+        med, pair = float(np.median(rtf[label])), float(np.median(ratio[label]))
         rows.append(
             {
                 "section": "transport",
@@ -101,8 +108,8 @@ def run(repeats: int) -> pd.DataFrame:
                 "unit": "x real time",
                 "baseline": "mujoco_zero_torque",
                 "baseline_median": base,
-                "ratio": med / base,
-                "note": f"{_verdict(med, base) if label == 'blf' else ''}"
+                "ratio": pair,
+                "note": f"{_verdict(med, base, pair) if label == 'blf' else ''}"
                 f"{n} control steps at {cfg.simulation.control_rate_hz:g} Hz, both arms, "
                 f"logging and state recorder in the loop, 1 core, rendering excluded; "
                 f"paper (Gazebo) {gazebo}",
@@ -137,13 +144,13 @@ def _backend(name: str):
             os.environ[ENV] = old
 
 
-def _verdict(rtf: float, base: float) -> str:
+def _verdict(rtf: float, base: float, ratio: float) -> str:
     """The issue's target, absolute and as the share of MuJoCo alone it implies."""
     met = "met" if rtf >= TARGET else "missed"
     share = TARGET / REFERENCE_ZERO_TORQUE
-    rel = "met" if rtf / base >= share else "missed"
+    rel = "met" if ratio >= share else "missed"
     return (
         f"target >= {TARGET:g}x: {met}; MuJoCo alone here {base:.3g}x, the lift at "
-        f"{rtf / base:.2f} of it (>= {share:.2f} = {TARGET:g}/{REFERENCE_ZERO_TORQUE:g}, "
+        f"{ratio:.2f} of it (>= {share:.2f} = {TARGET:g}/{REFERENCE_ZERO_TORQUE:g}, "
         f"the target where MuJoCo alone ran {REFERENCE_ZERO_TORQUE:g}x: {rel}); "
     )
