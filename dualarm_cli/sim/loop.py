@@ -29,10 +29,11 @@ BAD_STATE = (
 class Slot:
     """Per-task views into MjData, preallocated buffers and the allowed band.
 
-    ``lo[k], hi[k]`` (n, w) are the joint range (plus margin), intersected with the output
-    bounds ``(θd − k_a, θd + k_b)`` when the task stops at the barrier, so one comparison
-    per step checks finiteness, joint limits and the barrier; the cause is diagnosed only
-    when it fails.
+    ``band[k] = (lo[k], hi[k])`` (n, 2, w) [rad] is the joint range (plus margin),
+    intersected with the output bounds ``(θd − k_a, θd + k_b)`` when the task stops at the
+    barrier, so one comparison per joint and step checks finiteness, joint limits and the
+    barrier; the cause is diagnosed only when it fails. ``log[k] = (q, dq, τ_cmd)``
+    (n, 3, w); ``limits = (−τ_max, τ_max)`` (2, w) [N·m].
     """
 
     def __init__(self, task: SlotTask, data: mujoco.MjData, n: int, margin: float) -> None:
@@ -79,7 +80,18 @@ class CheckFailedError(Exception):
 def loop_compiled(
     model, data, slots, n, sub, kernels, warn, on_step, on_step_every, progress, progress_every
 ) -> None:
-    """The control loop with the compiled checks and logging (:mod:`.step_kernel`)."""
+    """The control loop with the compiled checks and logging (:mod:`.step_kernel`).
+
+    Args:
+        model, data: The scene. slots: One :class:`Slot` per task. n: Control steps.
+        sub: Physics steps per control step. kernels: :func:`.step_kernel.compiled`.
+        warn: ``(counts, i0, i1, i2, total0)``: MuJoCo's warning counts (a view), the
+            indices of :data:`BAD_STATE` and their sum before the run.
+        on_step, on_step_every, progress, progress_every: As for ``simulate``.
+
+    Raises:
+        CheckFailedError: A failed check, ``k`` set to its control step.
+    """
     check, clip, step = kernels.log_and_check, kernels.log_and_clip, mujoco.mj_step
     counts, w0, w1, w2, warn0 = warn
     hook = on_step is not None and on_step_every > 0
@@ -133,7 +145,10 @@ def _actuate(s: Slot, k: int, clip) -> None:
 def loop_numpy(
     model, data, slots, n, sub, kernels, warn, on_step, on_step_every, progress, progress_every
 ) -> None:
-    """The control loop in NumPy (``DUALARM_KERNEL=numpy`` or no numba): the reference."""
+    """The control loop in NumPy (``DUALARM_KERNEL=numpy`` or no numba): the reference.
+
+    Same arguments as :func:`loop_compiled` (``kernels`` unused); bit-identical logs.
+    """
     counts, w0, w1, w2, warn0 = warn
     k = 0
     try:
@@ -157,7 +172,7 @@ def loop_numpy(
 
 
 def _control_step(s: Slot, k: int) -> None:
-    """Check, measure, control, actuate one slot at step k (the loop's hot path)."""
+    """Check, measure, control, actuate one slot at step k (NumPy reference path)."""
     q, dq, m1 = s.q, s.dq, s.m1
     np.subtract(s.hi[k], q, out=m1)
     np.subtract(q, s.lo[k], out=s.m2)
