@@ -8,7 +8,8 @@ the slot's external disturbance in ``qfrc_applied``, and then advances the physi
 ``substeps`` steps (zero-order hold). Saturation is counted afterwards from the logged
 commanded torques. A failed check raises :class:`BlowUpError` carrying the log up to and
 including the failing step. Everything time-dependent is precomputed by the caller, so
-the loop only indexes arrays and writes into preallocated buffers.
+the loop only indexes arrays and writes into preallocated buffers; the per-step work is in
+:mod:`.loop` (checks and logging compiled by :mod:`.step_kernel`, NumPy as the reference).
 """
 
 from __future__ import annotations
@@ -22,16 +23,13 @@ import numpy as np
 
 from dualarm_cli._mujoco import mujoco
 from dualarm_cli.control.base import JointController
+from dualarm_cli.control.blf_kernel import use_numba
 from dualarm_cli.control.reference import ErrorBounds, JointReference
 from dualarm_cli.errors import ModelError, SimulationError
+from dualarm_cli.sim import step_kernel
+from dualarm_cli.sim.loop import BAD_STATE, CheckFailedError, Slot, loop_compiled, loop_numpy
 from dualarm_cli.sim.perturbations import SensorNoise
 from dualarm_cli.sim.scene import ArmSlot
-
-_BAD_STATE = (
-    mujoco.mjtWarning.mjWARN_BADQPOS,
-    mujoco.mjtWarning.mjWARN_BADQVEL,
-    mujoco.mjtWarning.mjWARN_BADQACC,
-)
 
 
 @dataclass(frozen=True)
@@ -134,50 +132,6 @@ class BlowUpError(SimulationError):
         self.kind, self.task, self.joint, self.result = kind, task, joint, result
 
 
-class _Slot:
-    """Per-task views into MjData, preallocated buffers and the allowed band (internal).
-
-    ``lo[k], hi[k]`` (n, w) are the joint range (plus margin), intersected with the output
-    bounds ``(θd − k_a, θd + k_b)`` when the task stops at the barrier, so one comparison
-    per step checks finiteness, joint limits and the barrier; the cause is diagnosed only
-    when it fails.
-    """
-
-    def __init__(self, task: SlotTask, data: mujoco.MjData, n: int, margin: float) -> None:
-        s = task.slot
-        # name and uses_barrier are optional for plug-in controllers (control.plugin)
-        self.name = task.name or getattr(task.controller, "name", "")
-        self.task, self.margin = task, margin
-        self.q, self.dq = data.qpos[s.qpos], data.qvel[s.dof]
-        self.ctrl, self.qfrc = data.ctrl[s.act], data.qfrc_applied[s.dof]
-        self.tau_lo, self.tau_hi = -s.tau_max, s.tau_max
-        w = len(s.q_lower)  # joints of the slot: 7 for one arm, 14 for both arms stacked
-        self.log_q, self.log_dq, self.log_tau = (np.zeros((n, w)) for _ in range(3))
-        self.m1, self.m2, self.qm, self.dqm = (np.empty(w) for _ in range(4))
-        stop = task.stop_at_barrier
-        barrier = getattr(task.controller, "uses_barrier", False)
-        self.stop_barrier = barrier if stop is None else stop
-        self.lo = np.broadcast_to(s.q_lower - margin, (n, w))
-        self.hi = np.broadcast_to(s.q_upper + margin, (n, w))
-        if self.stop_barrier:
-            if task.bounds is None:
-                raise ModelError(f"task {self.name!r} stops at the barrier but has no bounds")
-            q_d = task.reference.q[:n]
-            self.lo = np.maximum(self.lo, q_d - task.bounds.ka[:n])
-            self.hi = np.minimum(self.hi, q_d + task.bounds.kb[:n])
-        self.noise_q = None if task.noise is None else task.noise.q
-        self.noise_dq = None if task.noise is None else task.noise.dq
-        self.disturbance = task.disturbance
-        self.torque = task.controller.torque
-
-
-class _CheckFailedError(Exception):
-    """A failed check inside the loop (internal; becomes :class:`BlowUpError`)."""
-
-    def __init__(self, kind: str, slot: _Slot, joint: int, detail: str) -> None:
-        self.kind, self.slot, self.joint, self.detail = kind, slot, joint, detail
-
-
 def _check_task(task: SlotTask, n: int) -> None:
     name = task.name or getattr(task.controller, "name", "")
     if len(task.reference.t) < n:
@@ -236,31 +190,33 @@ def simulate(
         if task.dq0 is not None:
             data.qvel[task.slot.dof] = task.dq0
     mujoco.mj_forward(model, data)
-    slots = [_Slot(t, data, n, settings.joint_limit_margin_rad) for t in tasks]
+    slots = [Slot(t, data, n, settings.joint_limit_margin_rad) for t in tasks]
     for s in slots:
         s.task.controller.start(s.task.reference, s.task.bounds, settings.control_dt_s)
-    warnings = [data.warning[int(w)] for w in _BAD_STATE]
-    warn0 = sum(w.number for w in warnings)
+    kernels = step_kernel.compiled() if use_numba() else None
+    warn = data.warning.number  # a view: the counts MuJoCo raises on a bad state
+    w0, w1, w2 = (int(w) for w in BAD_STATE)
+    warn0 = int(warn[w0] + warn[w1] + warn[w2])
     t0 = data.time
+    loop = loop_numpy if kernels is None else loop_compiled
     started = time.perf_counter()
-    k = 0
     try:
-        for k in range(n):
-            for s in slots:  # every slot's state is logged before any check can fail
-                s.log_q[k] = s.q
-                s.log_dq[k] = s.dq
-            for s in slots:
-                _control_step(s, k)
-            for _ in range(sub):
-                mujoco.mj_step(model, data)
-            if warnings[0].number + warnings[1].number + warnings[2].number != warn0:
-                _raise_unstable(slots, warnings)
-            if on_step is not None and on_step_every and k % on_step_every == 0:
-                on_step(k, data)
-            if progress is not None and k % progress_every == progress_every - 1:
-                progress()
-    except _CheckFailedError as f:
+        loop(
+            model,
+            data,
+            slots,
+            n,
+            sub,
+            kernels,
+            (warn, w0, w1, w2, warn0),
+            on_step,
+            on_step_every,
+            progress,
+            progress_every,
+        )
+    except CheckFailedError as f:
         wall = time.perf_counter() - started
+        k = f.k
         t_fail = t0 + k * settings.control_dt_s
         result = _result(slots, k + 1, settings, False, wall, t0)
         raise BlowUpError(
@@ -274,76 +230,8 @@ def simulate(
     return _result(slots, n, settings, True, time.perf_counter() - started, t0)
 
 
-def _control_step(s: _Slot, k: int) -> None:
-    """Check, measure, control, actuate one slot at step k (the loop's hot path)."""
-    q, dq, m1 = s.q, s.dq, s.m1
-    np.subtract(s.hi[k], q, out=m1)
-    np.subtract(q, s.lo[k], out=s.m2)
-    np.minimum(m1, s.m2, out=m1)
-    if not (m1.min() > 0.0 and float(dq @ dq) < 1e30):
-        _raise_state(s, k)
-    if s.noise_q is None:
-        tau = s.torque(k, q, dq)
-    else:
-        np.add(q, s.noise_q[k], out=s.qm)
-        np.add(dq, s.noise_dq[k], out=s.dqm)
-        tau = s.torque(k, s.qm, s.dqm)
-    s.log_tau[k] = tau
-    np.minimum(tau, s.tau_hi, out=s.ctrl)  # clip to ctrlrange (np.clip is slower)
-    np.maximum(s.ctrl, s.tau_lo, out=s.ctrl)
-    if not float(s.ctrl @ s.ctrl) < 1e30:  # NaN survives the clip
-        j = int(np.argmax(~np.isfinite(s.ctrl)))
-        raise _CheckFailedError("nan", s, j, "controller returned a non-finite torque")
-    if s.disturbance is not None:
-        s.qfrc[:] = s.disturbance[k]
-
-
-def _raise_unstable(slots: list[_Slot], warnings) -> None:
-    dof = max(warnings, key=lambda w: w.number).lastinfo
-    for s in slots:
-        sl = s.task.slot.dof
-        if sl.start <= dof < sl.stop:
-            raise _CheckFailedError(
-                "unstable",
-                s,
-                dof - sl.start,
-                "MuJoCo found a non-finite or huge state (and reset it)",
-            )
-    raise _CheckFailedError(
-        "unstable", slots[0], 0, f"MuJoCo found a non-finite state at dof {dof}"
-    )
-
-
-def _raise_state(s: _Slot, k: int) -> None:
-    """Names the failed check at step k: non-finite state, joint limit, else the barrier."""
-    q, dq, slot = s.q, s.dq, s.task.slot
-    bad = ~np.isfinite(q) | ~np.isfinite(dq)
-    if bad.any():
-        raise _CheckFailedError("nan", s, int(np.argmax(bad)), "state is not finite")
-    beyond = (q <= slot.q_lower - s.margin) | (q >= slot.q_upper + s.margin)
-    if beyond.any() or not s.stop_barrier:
-        j = int(np.argmax(np.maximum(slot.q_lower - q, q - slot.q_upper)))
-        raise _CheckFailedError(
-            "joint_limit",
-            s,
-            j,
-            f"joint beyond its limit (q = {q[j]:.4f} rad, "
-            f"range [{slot.q_lower[j]:.4f}, {slot.q_upper[j]:.4f}] rad)",
-        )
-    b = s.task.bounds
-    e1 = q - s.task.reference.q[k]
-    j = int(np.argmin(np.minimum(b.kb[k] - e1, e1 + b.ka[k])))
-    raise _CheckFailedError(
-        "barrier",
-        s,
-        j,
-        f"position error left the barrier (e1 = {e1[j]:.4g} rad, "
-        f"allowed ({-b.ka[k, j]:.4g}, {b.kb[k, j]:.4g}) rad)",
-    )
-
-
 def _result(
-    slots: list[_Slot], n: int, settings: SimSettings, completed: bool, wall: float, t0: float
+    slots: list[Slot], n: int, settings: SimSettings, completed: bool, wall: float, t0: float
 ) -> SimResult:
     t = t0 + settings.control_dt_s * np.arange(n)
     logs = tuple(
