@@ -3,7 +3,8 @@
 Each command runs in a fresh process with the result cache off (a cold run) and a
 temporary output folder, median of ``repeats`` (the long ones once), beside ``python -c
 pass`` as the start-up baseline: ``dualarm --help``, the headline ``dualarm optimize
---scheme 2``, ``dualarm reproduce --profile ci`` and ``--profile full``. ``make bench``
+--scheme 2`` and ``dualarm reproduce --profile ci`` (the full profile, several minutes
+with the readings sweep, is timed by ``make reproduce`` itself). ``make bench``
 writes them into the README's timing table (:func:`readme_rows`).
 """
 
@@ -51,12 +52,6 @@ def run(repeats: int) -> pd.DataFrame:
                 [*cli, "reproduce", "--profile", "ci", "--quiet", "--results", str(tmp_path / "c")],
                 1,
                 None,
-            ),
-            (
-                "dualarm reproduce --profile full (cold) = make reproduce",
-                [*cli, "reproduce", "--quiet", "--results", str(tmp_path / "f")],
-                1,
-                60.0,
             ),
         ]
         for name, args, n, target in commands:
