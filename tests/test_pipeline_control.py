@@ -11,6 +11,8 @@ import pytest
 from typer.testing import CliRunner
 
 from dualarm_cli.cli import app
+from dualarm_cli.config.base import load_config
+from dualarm_cli.config.control import ControlStageConfig
 
 ROOT = Path(__file__).resolve().parents[1]
 EXPERIMENT = str(ROOT / "experiments/control.yaml")
@@ -186,3 +188,21 @@ def test_full_default_run_holds_the_barrier_for_20_s():
         by["disturbance", "blf"].metrics.max_abs_e1.max()
         < by["disturbance", "pd_matched"].metrics.max_abs_e1.max()
     )
+
+
+def test_a_disturbance_after_the_end_is_one_warning(caplog):
+    from dualarm_cli.pipeline.control import warn_meaningless
+
+    cfg = load_config(
+        ControlStageConfig, ROOT / "experiments/control.yaml", ["simulation.duration_s=5"]
+    )
+    with caplog.at_level("WARNING"):
+        lines = warn_meaningless(cfg)
+    assert len(lines) == 1 and "runs without its step" in lines[0]
+    assert "simulation.duration_s = 5 s" in caplog.records[0].message
+    ok = load_config(
+        ControlStageConfig,
+        ROOT / "experiments/control.yaml",
+        ["simulation.duration_s=5", "robustness.disturbance.step_time_s=2"],
+    )
+    assert warn_meaningless(ok) == []

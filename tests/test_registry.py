@@ -124,3 +124,20 @@ def test_cma_es_is_seeded_and_within_budget():
     assert np.all(r1.best >= 0.05) and np.all(r1.best <= 1.0)
     assert r1.best_fitness == pytest.approx(fitness(r1.best))
     assert r1.history_best[-1] == r1.best_fitness
+
+
+def test_an_installed_entry_point_is_found_by_its_name(monkeypatch):
+    """Entry points of group dualarm.optimizers are resolved by name (and listed)."""
+
+    class EP:
+        name, value = "from_entry_point", "plugins_bad:good"
+
+    def fake(group):
+        return [EP()] if group == registry.OPTIMIZER_GROUP else []
+
+    monkeypatch.setattr(registry, "entry_points", fake)
+    assert "from_entry_point" in registry.optimizer_names()
+    import plugins_bad
+
+    assert registry.get_optimizer("from_entry_point") is plugins_bad.good
+    assert registry.check_spec("optimizer", "from_entry_point") == "from_entry_point"

@@ -11,6 +11,7 @@ writing everything, so the log survives beside the figures.
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
 import numpy as np
@@ -54,6 +55,9 @@ __all__ = [
     "run_from_cli",
     "write_outputs",
 ]
+
+
+log = logging.getLogger(__name__)
 
 
 def blf_linear_gains(setup: ControlSetup) -> PDGains:
@@ -191,6 +195,21 @@ def cached_run_case(
     return out
 
 
+def warn_meaningless(cfg: ControlStageConfig) -> list[str]:
+    """One warning line per setting that makes part of the experiment meaningless."""
+    rb, end = cfg.robustness, cfg.simulation.duration_s
+    out = []
+    if rb.enabled and any(rb.disturbance.step_nm) and rb.disturbance.step_time_s >= end:
+        out.append(
+            f"robustness.disturbance.step_time_s = {rb.disturbance.step_time_s:g} s is not "
+            f"before the end of the run (simulation.duration_s = {end:g} s): the disturbance "
+            "case runs without its step"
+        )
+    for line in out:
+        log.warning(line)
+    return out
+
+
 def compute_control(
     cfg: ControlStageConfig, progress=None, cache: ResultCache | None = None
 ) -> ControlResult:
@@ -200,6 +219,7 @@ def compute_control(
     new one is stored as soon as it finishes (issue 6 item 5).
     """
     controllers.resolve_controllers(cfg.runs)  # a bad plug-in fails before any work
+    warn_meaningless(cfg)
     setup = prepare(cfg)
     for run in cfg.runs:  # plug-ins are probed (torque shape) before any simulation
         if not run.is_builtin:

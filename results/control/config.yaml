@@ -68,40 +68,68 @@ simulation:
 runs:
 - name: pd
   controller: pd
+  settings: {}
   gravity_compensation: true
-  pd_gains: tuned
+  gains: configured
   required: true
   label: PD (pole placement) + g(q)
+  pd_gains: tuned
 - name: blf
   controller: blf
+  settings: {}
   gravity_compensation: true
-  pd_gains: tuned
+  gains: configured
   required: true
   label: proposed (BLF-PD) + g(q)
+  pd_gains: tuned
 - name: computed_torque
   controller: computed_torque
+  settings: {}
   gravity_compensation: true
-  pd_gains: tuned
+  gains: configured
   required: true
   label: computed torque
+  pd_gains: tuned
 - name: pd_matched
   controller: pd
+  settings: {}
   gravity_compensation: true
-  pd_gains: blf_linear
+  gains: configured
   required: true
   label: PD with the proposed law's linear gains + g(q)
+  pd_gains: blf_linear
 - name: blf_as_printed
   controller: blf
+  settings: {}
   gravity_compensation: false
-  pd_gains: tuned
+  gains: configured
   required: false
   label: proposed, as printed (no gravity model)
+  pd_gains: tuned
 - name: pd_no_gravity
   controller: pd
+  settings: {}
   gravity_compensation: false
-  pd_gains: tuned
+  gains: configured
   required: false
   label: PD without gravity model
+  pd_gains: tuned
+- name: blf_fair
+  controller: blf
+  settings: {}
+  gravity_compensation: true
+  gains: fair
+  required: true
+  label: proposed at the tuned PD's linear gains + g(q)
+  pd_gains: tuned
+- name: blf_fair_no_gravity
+  controller: blf
+  settings: {}
+  gravity_compensation: false
+  gains: fair
+  required: false
+  label: proposed at the PD's linear gains, no gravity model
+  pd_gains: tuned
 baseline_run: pd
 proposed_run: blf
 model_based_run: computed_torque
@@ -111,6 +139,7 @@ robustness:
   - pd
   - pd_matched
   - blf
+  - blf_fair
   - computed_torque
   disturbance:
     sine_amplitude_nm:

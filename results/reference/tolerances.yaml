@@ -18,3 +18,11 @@ tables:
     key: [run, arm]
   "transport/claims.csv":
     key: [run, arm, quantity]
+  "transport_fastest/transport.csv":
+    key: [run, arm]
+  "transport_fastest/claims.csv":
+    key: [run, arm, quantity]
+  "readings/readings.csv":
+    key: [reading, scheme]
+  "readings/sweep.csv":
+    key: [point, test]

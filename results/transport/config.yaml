@@ -58,15 +58,33 @@ optimizer:
   newton_iterations: 3
   newton_mode: minimize
   newton_step_s: 1.0e-06
+  individual_targets: all
+  individual_steps:
+  - 2
+  - 4
+  - 6
+  - 8
+  elite_rule: share
+  feature_reading: index
+  newton_early_stop: false
+  max_evaluations: 0
   interval_bounds_s:
   - 0.05
   - 1.0
   gradient:
-    starts: 4
-    max_iterations: 300
+    starts: 1
+    max_iterations: 1000
     tolerance: 1.0e-10
+  cma:
+    sigma0: 0.3
+    population_size: 30
+  evaluation_budget: 75000
+  settings: {}
 motion:
   intervals_csv: results/optimize/table2/best_intervals.csv
+  master_csv: null
+  start_tolerance_rad: 0.001
+  allow_limit_violations: false
   optimize_trials: 3
   time_scale: 1.0
   hold_before_s: 4.0
@@ -130,37 +148,79 @@ box:
   settle_s: 0.5
   load_ramp_start_s: 1.0
   load_ramp_s: 2.0
+  estimate:
+    lift_start_s: 0.1
+    lift_s: 0.4
+    lift_height_m: 0.006
+    integral_rate_rad_s: 6.0
+    measure_start_s: 2.4
+    measure_s: 0.5
+    feed_s: 0.7
 runs:
 - name: blf
   controller: blf
-  box_model: half_at_grasp
+  settings: {}
   gravity_compensation: true
+  gains: configured
   required: true
   label: proposed (BLF-PD), half box
+  box_model: half_at_grasp
 - name: pd
   controller: pd
-  box_model: half_at_grasp
+  settings: {}
   gravity_compensation: true
+  gains: configured
   required: true
   label: PD (pole placement), half box
+  box_model: half_at_grasp
+- name: blf_fair
+  controller: blf
+  settings: {}
+  gravity_compensation: true
+  gains: fair
+  required: true
+  label: proposed at the tuned PD's linear gains, half box
+  box_model: half_at_grasp
 - name: blf_box_unknown
   controller: blf
-  box_model: none
+  settings: {}
   gravity_compensation: true
+  gains: configured
   required: false
   label: proposed, box unknown
+  box_model: none
+- name: blf_fair_box_unknown
+  controller: blf
+  settings: {}
+  gravity_compensation: true
+  gains: fair
+  required: false
+  label: proposed at PD's linear gains, box unknown
+  box_model: none
+- name: blf_fair_box_estimated
+  controller: blf
+  settings: {}
+  gravity_compensation: true
+  gains: fair
+  required: false
+  label: proposed at PD's linear gains, box weighed
+  box_model: estimated
 - name: pd_box_unknown
   controller: pd
-  box_model: none
+  settings: {}
   gravity_compensation: true
+  gains: configured
   required: false
   label: PD, box unknown
+  box_model: none
 - name: computed_torque
   controller: computed_torque
-  box_model: half_at_grasp
+  settings: {}
   gravity_compensation: true
+  gains: configured
   required: false
   label: computed torque, half box
+  box_model: half_at_grasp
 proposed_run: blf
 baseline_run: pd
 render:

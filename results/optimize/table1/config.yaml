@@ -58,13 +58,28 @@ optimizer:
   newton_iterations: 3
   newton_mode: printed
   newton_step_s: 1.0e-06
+  individual_targets: all
+  individual_steps:
+  - 2
+  - 4
+  - 6
+  - 8
+  elite_rule: share
+  feature_reading: index
+  newton_early_stop: false
+  max_evaluations: 0
   interval_bounds_s:
   - 0.05
   - 1.0
   gradient:
-    starts: 4
-    max_iterations: 300
+    starts: 1
+    max_iterations: 1000
     tolerance: 1.0e-10
+  cma:
+    sigma0: 0.3
+    population_size: 30
+  evaluation_budget: 75000
+  settings: {}
 experiment:
   name: table1
   table: table1
@@ -73,22 +88,28 @@ experiment:
     algorithm: improved
     scheme: 1
     newton_mode: printed
+    settings: null
   - label: ESGA
     algorithm: esga
     scheme: null
     newton_mode: null
+    settings: null
   - label: SGA
     algorithm: sga
     scheme: null
     newton_mode: null
+    settings: null
   - label: improved (minimize)
     algorithm: improved
     scheme: 1
     newton_mode: minimize
+    settings: null
+  extra_runs: []
   trials: 5
   jobs: 2
 references:
   gradient: true
+  cma: true
   toppra: true
   toppra_grid_points: 1000
 seed: 0

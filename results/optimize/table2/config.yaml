@@ -58,13 +58,28 @@ optimizer:
   newton_iterations: 3
   newton_mode: printed
   newton_step_s: 1.0e-06
+  individual_targets: all
+  individual_steps:
+  - 2
+  - 4
+  - 6
+  - 8
+  elite_rule: share
+  feature_reading: index
+  newton_early_stop: false
+  max_evaluations: 0
   interval_bounds_s:
   - 0.05
   - 1.0
   gradient:
-    starts: 4
-    max_iterations: 300
+    starts: 1
+    max_iterations: 1000
     tolerance: 1.0e-10
+  cma:
+    sigma0: 0.3
+    population_size: 30
+  evaluation_budget: 75000
+  settings: {}
 experiment:
   name: table2
   table: table2
@@ -73,30 +88,38 @@ experiment:
     algorithm: improved
     scheme: 1
     newton_mode: null
+    settings: null
   - label: scheme 2
     algorithm: improved
     scheme: 2
     newton_mode: null
+    settings: null
   - label: scheme 3
     algorithm: improved
     scheme: 3
     newton_mode: null
+    settings: null
   - label: scheme 1 (minimize)
     algorithm: improved
     scheme: 1
     newton_mode: minimize
+    settings: null
   - label: scheme 2 (minimize)
     algorithm: improved
     scheme: 2
     newton_mode: minimize
+    settings: null
   - label: scheme 3 (minimize)
     algorithm: improved
     scheme: 3
     newton_mode: minimize
+    settings: null
+  extra_runs: []
   trials: 3
   jobs: 2
 references:
   gradient: true
+  cma: true
   toppra: true
   toppra_grid_points: 1000
 seed: 0
