@@ -23,7 +23,7 @@ from dualarm_cli.control import JointController, PDGains, sinusoid_reference
 from dualarm_cli.control.blf_pd import barrier_rate
 from dualarm_cli.control.metrics import errors, tracking_metrics
 from dualarm_cli.errors import SimulationError
-from dualarm_cli.io import markdown_table, open_run
+from dualarm_cli.io import TIMING_KEYS, markdown_table, open_run
 from dualarm_cli.pipeline import control_tables as tables
 from dualarm_cli.pipeline import controllers
 from dualarm_cli.pipeline.control_types import Case, ControlResult, ControlSetup, RunOutcome
@@ -251,7 +251,8 @@ UNTIL_STOP = ("max_abs_e1_rad", "rms_e1_rad", "max_abs_e2_rad_s", "min_barrier_m
 def _write_labelled(run_dir, name: str, df) -> None:
     """The CSV as measured (with its ``outcome`` column); the markdown names every stop."""
     run_dir.write_table(name, df, markdown=False)
-    run_dir.write_text(f"{name}.md", markdown_table(label_stopped(df, UNTIL_STOP), ".4g"))
+    shown = df.drop(columns=[c for c in df.columns if c in TIMING_KEYS])  # timings.csv has them
+    run_dir.write_text(f"{name}.md", markdown_table(label_stopped(shown, UNTIL_STOP), ".4g"))
 
 
 def write_outputs(run_dir, res: ControlResult) -> dict:

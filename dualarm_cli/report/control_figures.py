@@ -91,7 +91,7 @@ def robustness_figure(table: pd.DataFrame):
     """Worst max |e1| per case and run (log scale); hatched bars are runs that blew up."""
     cases = list(dict.fromkeys(table["case"]))
     runs = list(dict.fromkeys(table["run"]))
-    fig, ax = plt.subplots(figsize=(10, 4))
+    fig, ax = plt.subplots(figsize=(12, 4.4))
     width = 0.8 / len(runs)
     for i, run in enumerate(runs):
         sub = table[table["run"] == run].set_index("case").reindex(cases)
@@ -103,14 +103,16 @@ def robustness_figure(table: pd.DataFrame):
         ):
             if isinstance(status, str) and status != "ok":
                 bar.set_hatch("//")
-                # the bar is the error up to the stop: name the stop on it
+                # the bar is the error up to the stop: name the stop inside it
                 ax.annotate(
-                    f"stopped: {stop}",
+                    str(stop).replace("barrier exit", "barrier").replace("joint limit", "limit"),
                     (bar.get_x() + bar.get_width() / 2, bar.get_height()),
+                    xytext=(0, -3),
+                    textcoords="offset points",
                     rotation=90,
-                    fontsize=6,
+                    fontsize=5.5,
                     ha="center",
-                    va="bottom",
+                    va="top",
                 )
             if margin < 0:
                 bar.set_edgecolor("red")
@@ -128,7 +130,7 @@ def robustness_figure(table: pd.DataFrame):
         Patch(facecolor="white", edgecolor="0.3", hatch="//", label="stopped early"),
         Patch(facecolor="white", edgecolor="red", linewidth=1.5, label="left the bounds"),
     ]
-    ax.legend(handles=handles, fontsize=8)
+    ax.legend(handles=handles, fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     ax.grid(alpha=0.3, axis="y")
     fig.tight_layout()
     return fig
