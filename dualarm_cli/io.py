@@ -167,6 +167,23 @@ def remove_stale(out_dir: Path) -> list[Path]:
     return removed
 
 
+def replace_between_markers(path: Path, begin: str, end: str, body: str) -> bool:
+    """Rewrites the text between two marker lines of a file (e.g. a README's generated
+    table), atomically; False when the file or either marker is missing."""
+    path = Path(path)
+    if not path.is_file():
+        return False
+    text = path.read_text(encoding="utf-8")
+    if begin not in text or end not in text:
+        return False
+    head, _, rest = text.partition(begin)
+    _, _, tail = rest.partition(end)
+    new = f"{head}{begin}\n{body}{end}{tail}"
+    if new != text:
+        atomic_write_text(path, new)
+    return True
+
+
 def atomic_write_text(path: Path, text: str) -> None:
     """Writes ``text`` to ``path`` through a temporary file in the same folder."""
     path.parent.mkdir(parents=True, exist_ok=True)

@@ -91,12 +91,6 @@ def readme_rows(table: pd.DataFrame) -> str:
 
 def write_readme(readme: Path, table: pd.DataFrame) -> bool:
     """Rewrites the README's block between the timing markers; False when it has none."""
-    if not readme.is_file():
-        return False
-    text = readme.read_text(encoding="utf-8")
-    if README_BEGIN not in text or README_END not in text:
-        return False
-    head, _, rest = text.partition(README_BEGIN)
-    _, _, tail = rest.partition(README_END)
-    readme.write_text(head + README_BEGIN + "\n" + readme_rows(table) + README_END + tail)
-    return True
+    from dualarm_cli.io import replace_between_markers
+
+    return replace_between_markers(readme, README_BEGIN, README_END, readme_rows(table))

@@ -18,7 +18,7 @@ import pandas as pd
 
 from dualarm_cli import paper
 from dualarm_cli.errors import DualarmError
-from dualarm_cli.io import atomic_write_text, markdown_table
+from dualarm_cli.io import atomic_write_text, markdown_table, replace_between_markers
 from dualarm_cli.report.provenance import provenance
 from dualarm_cli.report.verdicts import PARTLY, WITHIN, markdown, verdicts
 
@@ -374,15 +374,10 @@ def sync_readme(root: Path, rows) -> Path | None:
 
     project = PACKAGE_DIR.parent
     readme = project / "README.md"
-    if root.resolve() != (project / "results").resolve() or not readme.is_file():
+    if root.resolve() != (project / "results").resolve():
         return None
-    text = readme.read_text(encoding="utf-8")
-    if README_BEGIN not in text or README_END not in text:
-        return None
-    head, _, rest = text.partition(README_BEGIN)
-    _, _, tail = rest.partition(README_END)
-    body = f"{README_BEGIN}\n{markdown(rows)}{README_END}"
-    new = head + body + tail
-    if new != text:
-        atomic_write_text(readme, new)
-    return readme
+    return (
+        readme
+        if replace_between_markers(readme, README_BEGIN, README_END, markdown(rows))
+        else None
+    )
