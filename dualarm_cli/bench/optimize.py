@@ -28,9 +28,10 @@ from scipy.interpolate import make_interp_spline
 from dualarm_cli import paper
 from dualarm_cli.bench.optimize_scaling import first_call_rows, scaling_rows
 from dualarm_cli.config.plan import PlanStageConfig
+from dualarm_cli.optimize.builtins import cma_es
 from dualarm_cli.optimize.esga import esga, improved
 from dualarm_cli.optimize.gradient import gradient
-from dualarm_cli.optimize.params import GAParams, GradientParams
+from dualarm_cli.optimize.params import CMAParams, GAParams, GradientParams
 from dualarm_cli.optimize.result import Bounds
 from dualarm_cli.optimize.sga import sga
 from dualarm_cli.trajectory.fitness import (
@@ -57,8 +58,6 @@ PAPER_TIME = {
 #: Issue 13's targets.
 TARGET_BATCHED_PER_S, TARGET_BATCHED_RATIO, TARGET_SINGLE_PER_S = 100e3, 24.0, 20e3
 TARGET_TRIAL_S, TARGET_GRADIENT_S, BEST_KNOWN_F = 1.0, 0.3, 16.808
-#: Gradient settings that reach the best-known f from one start (the defaults: 4 and 300).
-SUGGESTED = {"starts": 1, "max_iterations": 1000}
 
 
 def scipy_fitness(h: np.ndarray, q: np.ndarray, cfg: FitnessSettings) -> float:
@@ -216,7 +215,7 @@ def trial_rows(fit, bounds: Bounds, repeats: int) -> list[dict]:
     close = f <= BEST_KNOWN_F * 1.001
     rows.append(
         _row(
-            "gradient (default settings): seconds per run",
+            "gradient (default settings: 1 start to convergence): seconds per run",
             t,
             "s",
             "improved trial",
@@ -227,28 +226,12 @@ def trial_rows(fit, bounds: Bounds, repeats: int) -> list[dict]:
             f"{'within' if close else 'not within'} 0.1 %); {grad[0].evaluations} evaluations",
         )
     )
-    # The same optimizer with one start and L-BFGS-B run to convergence (suggested defaults).
-    one = GradientParams(**SUGGESTED)
-    grad = [gradient(fit, bounds, one, None) for _ in range(min(repeats, 3))]
-    t = float(np.median([g.wall_time_s for g in grad]))
-    f = grad[0].best_fitness
-    close = f <= BEST_KNOWN_F * 1.001
-    rows.append(
-        _row(
-            f"gradient ({SUGGESTED['starts']} start, {SUGGESTED['max_iterations']} "
-            "iterations): seconds per run",
-            t,
-            "s",
-            "improved trial",
-            improved_t,
-            t / improved_t,
-            f"target <= {TARGET_GRADIENT_S:g} s within 0.1 % of f = {BEST_KNOWN_F}: "
-            f"{verdict(close and t <= TARGET_GRADIENT_S)} (best fitness {f:.3f}, "
-            f"{'within' if close else 'not within'} 0.1 %); {grad[0].evaluations} evaluations",
-        )
-    )
-    cma_runs = [_cma(fit, bounds, budget, r) for r in range(min(repeats, 3))]
-    t = float(np.median([c[0] for c in cma_runs]))
+    # the library's CMA-ES, as the cma reference runs it
+    cma_runs = [
+        cma_es(fit, bounds, CMAParams(), np.random.default_rng(r), budget)
+        for r in range(min(repeats, 3))
+    ]
+    t = float(np.median([c.wall_time_s for c in cma_runs]))
     rows.append(
         _row(
             "cma-es: seconds per run (improved's budget)",
@@ -257,32 +240,11 @@ def trial_rows(fit, bounds: Bounds, repeats: int) -> list[dict]:
             "improved trial",
             improved_t,
             t / improved_t,
-            f"median best fitness {np.median([c[1] for c in cma_runs]):.1f}; "
+            f"median best fitness {np.median([c.best_fitness for c in cma_runs]):.1f}; "
             f"budget {budget} evaluations",
         )
     )
     return rows
-
-
-def _cma(fitness, bounds: Bounds, budget: int, seed: int):
-    import cma
-
-    start = time.perf_counter()
-    es = cma.CMAEvolutionStrategy(
-        np.full(len(bounds.lower), 0.5),
-        0.25,
-        {
-            "bounds": [0.05, 1.0],
-            "popsize": 30,
-            "maxfevals": budget,
-            "seed": seed + 1,
-            "verbose": -9,
-        },
-    )
-    while not es.stop():
-        xs = es.ask()
-        es.tell(xs, list(fitness(np.array(xs))))
-    return time.perf_counter() - start, float(es.result.fbest)
 
 
 def run(repeats: int) -> pd.DataFrame:
