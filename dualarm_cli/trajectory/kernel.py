@@ -1,4 +1,4 @@
-"""Compiled evaluation of the eq (9) fitness, one loop per individual (paper §3.1, issue 13).
+"""Compiled evaluation of the eq (9) fitness, one loop per individual (paper §3.1).
 
 The arithmetic of :mod:`.bspline` and :mod:`.fitness` (the NumPy reference), fused into one
 compiled pass per interval vector: assemble the SPD block-tridiagonal knot system
@@ -107,8 +107,12 @@ def _assemble(hb, q, K1, inv_h, ab, y):  # pragma: no cover
 
 
 def _cholesky(ab, dinv):  # pragma: no cover
-    """In-place upper banded Cholesky (LAPACK pbtf2 order); False if not positive definite.
+    """In-place upper banded Cholesky; False if not positive definite.
 
+    The arithmetic of LAPACK ``pbtf2`` (take the pivot's root, scale the row by 1/u_jj,
+    rank-1 update of the trailing band), written out for the half-bandwidth 3 of this
+    system so that the row stays in registers: every element gets the same operations
+    in the same order as in the general loop kept for the last three columns.
     ``dinv`` (N,) receives 1/u_jj, so the solves multiply instead of divide (a division
     is the slowest link of their dependency chains).
     """
@@ -119,36 +123,79 @@ def _cholesky(ab, dinv):  # pragma: no cover
             return False
         ajj = np.sqrt(ajj)
         ab[3, jj] = ajj
-        kn = min(3, N - 1 - jj)
         rinv = 1.0 / ajj
         dinv[jj] = rinv
-        for t in range(1, kn + 1):
-            ab[3 - t, jj + t] *= rinv
-        for t in range(1, kn + 1):
-            ut = ab[3 - t, jj + t]
-            for s in range(t, kn + 1):
-                ab[3 + t - s, jj + s] -= ab[3 - s, jj + s] * ut
+        if jj + 3 < N:
+            u1 = ab[2, jj + 1] * rinv
+            u2 = ab[1, jj + 2] * rinv
+            u3 = ab[0, jj + 3] * rinv
+            ab[2, jj + 1] = u1
+            ab[1, jj + 2] = u2
+            ab[0, jj + 3] = u3
+            ab[3, jj + 1] -= u1 * u1
+            ab[2, jj + 2] -= u2 * u1
+            ab[1, jj + 3] -= u3 * u1
+            ab[3, jj + 2] -= u2 * u2
+            ab[2, jj + 3] -= u3 * u2
+            ab[3, jj + 3] -= u3 * u3
+        else:
+            kn = N - 1 - jj
+            for t in range(1, kn + 1):
+                ab[3 - t, jj + t] *= rinv
+            for t in range(1, kn + 1):
+                ut = ab[3 - t, jj + t]
+                for s in range(t, kn + 1):
+                    ab[3 + t - s, jj + s] -= ab[3 - s, jj + s] * ut
     return True
 
 
 def _solve(ab, dinv, y):  # pragma: no cover
-    """``Uᵀ U x = y`` in place for every column of y (N, J), in LAPACK tbsv's loop order.
+    """``Uᵀ U x = y`` in place for every column of y (N, J).
 
-    The columns are independent chains, interleaved so that their latencies overlap.
+    The operations of LAPACK ``tbsv`` per element in its order, arranged so that each
+    new unknown is computed from the last three, which stay in registers: forward,
+    ``x_k = (y_k − u_{k−3,k} x_{k−3} − u_{k−2,k} x_{k−2} − u_{k−1,k} x_{k−1}) / u_kk``;
+    backward, ``x_k = (z_k − x_{k+3} u_{k,k+3} − x_{k+2} u_{k,k+2} − x_{k+1} u_{k,k+1})
+    / u_kk`` (tbsv subtracts the same products from x_k in this order as it sweeps
+    back). Then the chain of one unknown to the next is one multiply, one subtract and
+    one multiply.
     """
     N, J = y.shape
-    for jj in range(N):
-        for j in range(J):
+    for j in range(J):
+        for jj in range(min(3, N)):
             acc = y[jj, j]
-            for ii in range(max(0, jj - 3), jj):
+            for ii in range(0, jj):
                 acc -= ab[3 + ii - jj, jj] * y[ii, j]
             y[jj, j] = acc * dinv[jj]
-    for jj in range(N - 1, -1, -1):
-        for j in range(J):
-            acc = y[jj, j] * dinv[jj]
-            y[jj, j] = acc
-            for ii in range(jj - 1, max(0, jj - 3) - 1, -1):
-                y[ii, j] -= acc * ab[3 + ii - jj, jj]
+        x3 = y[0, j]
+        x2 = y[1, j] if N > 1 else 0.0
+        x1 = y[2, j] if N > 2 else 0.0
+        for jj in range(3, N):
+            acc = y[jj, j]
+            acc -= ab[0, jj] * x3
+            acc -= ab[1, jj] * x2
+            acc -= ab[2, jj] * x1
+            x = acc * dinv[jj]
+            y[jj, j] = x
+            x3, x2, x1 = x2, x1, x
+        for ii in range(N - 1, max(N - 4, -1), -1):
+            acc = y[ii, j]
+            for jj in range(N - 1, ii, -1):
+                if jj - ii <= 3:
+                    acc -= y[jj, j] * ab[3 + ii - jj, jj]
+            y[ii, j] = acc * dinv[ii]
+        if N > 3:
+            x1 = y[N - 3, j]
+            x2 = y[N - 2, j]
+            x3 = y[N - 1, j]
+            for ii in range(N - 4, -1, -1):
+                acc = y[ii, j]
+                acc -= x3 * ab[0, ii + 3]
+                acc -= x2 * ab[1, ii + 2]
+                acc -= x1 * ab[2, ii + 1]
+                x = acc * dinv[ii]
+                y[ii, j] = x
+                x3, x2, x1 = x2, x1, x
 
 
 def _sample_penalty(C, basis, limit, acc):  # pragma: no cover
@@ -205,6 +252,8 @@ def _fitness_rows(h, q, tables, scalars, program, out):  # pragma: no cover
     ab = np.empty((4, N))
     dinv = np.empty(N)
     y = np.empty((N, J))
+    knots = np.zeros((2 * J, n + 1))  # v, a of joint j at knots 0..n (rows j, J + j)
+    qt = np.ascontiguousarray(q.T)
     C = np.empty((6, R))
     inv_r = np.empty(R)
     acc_v = np.empty(R)
@@ -225,21 +274,25 @@ def _fitness_rows(h, q, tables, scalars, program, out):  # pragma: no cover
             failed += 1
             continue
         _solve(ab, dinv, y)
-        # Hermite coordinates ũ / h of every column r = i·J + j (piece i, joint j), with
+        for j in range(J):
+            for i in range(n - 1):
+                knots[j, i + 1] = y[2 * i, j]
+                knots[J + j, i + 1] = y[2 * i + 1, j]
+        # Hermite coordinates ũ / h of every column r = j·n + i (joint j, piece i), with
         # ũ = (q_i, q_i+1, h v_i, h v_i+1, h² a_i, h² a_i+1) as in bspline.piece_vectors,
-        # laid out (6, n·J) so that the sampling loops run along the long axis.
-        for i in range(n):
-            hi, inv = hb[i], inv_h[0, i]
-            hh = hi * hi
-            for j in range(J):
-                r = i * J + j
-                v0 = y[2 * i - 2, j] if i > 0 else 0.0
-                a0 = y[2 * i - 1, j] if i > 0 else 0.0
-                v1 = y[2 * i, j] if i < n - 1 else 0.0
-                a1 = y[2 * i + 1, j] if i < n - 1 else 0.0
-                C[0, r], C[1, r] = q[i, j] * inv, q[i + 1, j] * inv
-                C[2, r], C[3, r] = hi * v0 * inv, hi * v1 * inv
-                C[4, r], C[5, r] = hh * a0 * inv, hh * a1 * inv
+        # laid out (6, J·n) so that the loops run along the pieces; the sums over columns
+        # below keep the reference's piece-major order.
+        for j in range(J):
+            for i in range(n):
+                r = j * n + i
+                hi, inv = hb[i], inv_h[0, i]
+                hh = hi * hi
+                C[0, r] = qt[j, i] * inv
+                C[1, r] = qt[j, i + 1] * inv
+                C[2, r] = hi * knots[j, i] * inv
+                C[3, r] = hi * knots[j, i + 1] * inv
+                C[4, r] = hh * knots[J + j, i] * inv
+                C[5, r] = hh * knots[J + j, i + 1] * inv
                 inv_r[r] = inv
         _sample_penalty(C, bv, vmax, acc_v)
         _scale_columns(C, inv_r)
@@ -258,11 +311,11 @@ def _fitness_rows(h, q, tables, scalars, program, out):  # pragma: no cover
         for i in range(n):
             piece = 0.0
             for j in range(J):
-                piece += jr[i * J + j]
+                r = j * n + i
+                piece += jr[r]
+                pv += acc_v[r]
+                pa += acc_a[r]
             s2 += piece * hb[i]
-        for r in range(R):
-            pv += acc_v[r]
-            pa += acc_a[r]
         t_f = _pairwise_sum(hb, program, stack)
         total = scalars[2] * (t_f * t_f) + scalars[3] * s2
         total = total + scalars[4] * pv + scalars[5] * pa
