@@ -10,6 +10,6 @@ experiment:
   jobs: 2
 references:
   gradient: true
-  cma: true
+  cma: false       # CMA-ES at the GA's budget takes longer than the GA trials: in Tables 1-2; --set references.cma=true
   toppra: true
 seed: 0

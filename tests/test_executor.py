@@ -40,3 +40,30 @@ def test_seeds_differ_by_trial_and_repeat():
 def test_inline_executor_passes_exceptions():
     fut = InlineExecutor().submit(lambda: 1 / 0)
     assert isinstance(fut.exception(), ZeroDivisionError)
+
+
+class RecordingExecutor(ThreadPoolExecutor):
+    """One thread; records the order in which trials are submitted."""
+
+    def __init__(self):
+        super().__init__(1)
+        self.order = []
+
+    def submit(self, fn, task, *args, **kwargs):
+        self.order.append(task.algorithm)
+        return super().submit(fn, task, *args, **kwargs)
+
+
+def test_costly_methods_start_first_and_results_keep_task_order(waypoints, monkeypatch):
+    from dualarm_cli.optimize import builtins
+
+    monkeypatch.setattr(builtins.esga, "relative_cost", 3.0, raising=False)
+    ex = RecordingExecutor()
+    got = run_trials(tasks(waypoints), executor=ex)
+    assert ex.order == ["esga", "esga", "improved", "improved"]
+    ex.order.clear()
+    ts = tasks(waypoints)[::-1]  # improved first in the task list, esga still submitted first
+    got = run_trials(ts, executor=ex)
+    assert ex.order == ["esga", "esga", "improved", "improved"]
+    assert [(o.label, o.trial) for o in got] == [(t.label, t.trial) for t in ts]
+    ex.shutdown()

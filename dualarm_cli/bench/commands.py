@@ -24,8 +24,8 @@ import pandas as pd
 HEADLINE_TARGET_S = 4.0
 
 
-def _wall(args: list[str], cwd: Path) -> float:
-    env = {**os.environ, "DUALARM_CACHE": "off", "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
+def _wall(args: list[str], cwd: Path, cache: str = "off") -> float:
+    env = {**os.environ, "DUALARM_CACHE": cache, "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
     start = time.perf_counter()
     subprocess.run(args, check=True, capture_output=True, cwd=cwd, env=env)
     return time.perf_counter() - start
@@ -60,6 +60,23 @@ def run(repeats: int) -> pd.DataFrame:
             if target is not None:
                 note += f"; target ≤ {target:g} s: {'met' if t <= target else 'missed'}"
             rows.append((name, t, "s", "python -c pass", bare, t / bare, note))
+        # the same headline command again with its trials in the result cache
+        cache = str(tmp_path / "cache")
+        headline = commands[1][1]
+        _wall(headline, tmp_path, cache)
+        t = float(np.median([_wall(headline, tmp_path, cache) for _ in range(max(repeats, 3))]))
+        rows.append(
+            (
+                "dualarm optimize --scheme 2 (trials cached)",
+                t,
+                "s",
+                "python -c pass",
+                bare,
+                t / bare,
+                f"{max(repeats, 3)} run(s) after one that filled the cache: start-up, plan, "
+                "figures and tables",
+            )
+        )
     df = pd.DataFrame(
         rows,
         columns=["benchmark", "median", "unit", "baseline", "baseline_median", "ratio", "note"],

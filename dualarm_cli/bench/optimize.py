@@ -227,10 +227,8 @@ def trial_rows(fit, bounds: Bounds, repeats: int) -> list[dict]:
         )
     )
     # the library's CMA-ES, as the cma reference runs it
-    cma_runs = [
-        cma_es(fit, bounds, CMAParams(), np.random.default_rng(r), budget)
-        for r in range(min(repeats, 3))
-    ]
+    # one run: pycma's own bookkeeping, not the fitness, is most of its time
+    cma_runs = [cma_es(fit, bounds, CMAParams(), np.random.default_rng(0), budget)]
     t = float(np.median([c.wall_time_s for c in cma_runs]))
     rows.append(
         _row(
@@ -240,8 +238,8 @@ def trial_rows(fit, bounds: Bounds, repeats: int) -> list[dict]:
             "improved trial",
             improved_t,
             t / improved_t,
-            f"median best fitness {np.median([c.best_fitness for c in cma_runs]):.1f}; "
-            f"budget {budget} evaluations",
+            f"best fitness {cma_runs[0].best_fitness:.1f}; budget {budget} evaluations; 1 run; "
+            f"{cma_runs[0].evaluations / t:.0f} evaluations/s",
         )
     )
     return rows

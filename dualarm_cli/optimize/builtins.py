@@ -61,6 +61,11 @@ def cma(fitness, bounds: Bounds, rng, budget: int, settings: Mapping[str, Any]):
     return cma_es(fitness, bounds, CMAParams.from_mapping(settings), rng, budget)
 
 
+# A hint for the trial runner, which starts the costliest trials first so that the
+# workers finish together: pycma's bookkeeping makes one run cost several GA trials.
+cma.relative_cost = 5.0  # type: ignore[attr-defined]
+
+
 def box_map(z: np.ndarray, bounds: Bounds) -> np.ndarray:
     """``x = lower + (upper − lower)(1 + sin z)/2``: every real z is inside the box.
 

@@ -162,7 +162,11 @@ def run_trials(
             out[i] = dataclasses.replace(hit, label=tasks[i].label, trial=tasks[i].trial)
             if progress is not None:
                 progress()
-    todo = [i for i, o in enumerate(out) if o is None]
+    # costliest first (an optimizer's ``relative_cost``, default 1): with the longest
+    # trials started early the workers run out of work together
+    todo = sorted(
+        (i for i, o in enumerate(out) if o is None), key=lambda i: -relative_cost(tasks[i])
+    )
     if cache.enabled:
         log.info("%d of %d trials loaded from %s", len(tasks) - len(todo), len(tasks), cache.root)
     if todo:
@@ -177,6 +181,12 @@ def run_trials(
                 if progress is not None:
                     progress()
     return out  # type: ignore[return-value]
+
+
+def relative_cost(task: TrialTask) -> float:
+    """The method's ``relative_cost`` attribute (a plugin may set one), else 1."""
+    cost = getattr(registry.get_optimizer(task.algorithm), "relative_cost", 1.0)
+    return float(cost) if isinstance(cost, int | float) and cost > 0 else 1.0
 
 
 def _run(task: TrialTask) -> TrialOutcome:
