@@ -165,6 +165,36 @@ def fitness_rows(fit, q_moving, cfg: FitnessSettings, repeats: int) -> list[dict
     ]
 
 
+class _TimedFitness:
+    """The fitness with the seconds spent inside it summed (the rest is the GA's own)."""
+
+    def __init__(self, fit):
+        self.fit, self.model, self.seconds = fit, fit, 0.0
+
+    def __call__(self, x):
+        t0 = time.perf_counter()
+        out = self.fit(x)
+        self.seconds += time.perf_counter() - t0
+        return out
+
+
+def _trial_profile(fit, bounds: Bounds, cfg: GAParams, improved_t: float) -> dict:
+    """Where one improved trial's time goes: the compiled fitness against the rest."""
+    timed = _TimedFitness(fit)
+    res = ALGORITHMS["improved"](timed, bounds, cfg, np.random.default_rng(0))
+    share = timed.seconds / res.wall_time_s
+    return _row(
+        "improved trial: seconds inside the fitness",
+        timed.seconds,
+        "s",
+        "the same trial",
+        res.wall_time_s,
+        share,
+        f"{share:.0%} in the fitness ({res.evaluations / timed.seconds:.0f} evaluations/s "
+        f"there), {1 - share:.0%} in the GA's and the Newton passes' NumPy bookkeeping",
+    )
+
+
 def trial_rows(fit, bounds: Bounds, repeats: int) -> list[dict]:
     """Seconds per trial at the paper's settings; the improved GA also on the NumPy path."""
     cfg = GAParams()
@@ -194,6 +224,7 @@ def trial_rows(fit, bounds: Bounds, repeats: int) -> list[dict]:
             f"{budget} evaluations; {PAPER_TIME['improved']}",
         )
     )
+    rows.append(_trial_profile(fit, bounds, cfg, improved_t))
     for name in ("esga", "sga"):
         res = [ALGORITHMS[name](fit, bounds, cfg, np.random.default_rng(r)) for r in range(repeats)]
         t = float(np.median([x.wall_time_s for x in res]))
