@@ -1,15 +1,14 @@
 """Compiled evaluation of the eq (9) fitness, one loop per individual (paper §3.1).
 
 The arithmetic of :mod:`.bspline` and :mod:`.fitness` (the NumPy reference), fused into one
-compiled pass per interval vector: assemble the SPD block-tridiagonal knot system
-(half-bandwidth 3), factor it by banded Cholesky ``A = Uᵀ U`` in the order of LAPACK
-``pbtf2`` (scale the row by ``1/u_jj``, rank-1 update of the trailing band), solve for the
-knot velocities and accelerations of every moving joint (``tbsv`` order), then sample v
-and a at the K fixed fractions of every piece and jerk at the 3 Gauss–Legendre nodes, and
-form ``f = w1 t_f² + w2 S2 + n Pv + m Pa`` of eq (9): the ≈ 25 k floating-point operations
-of one evaluation and no NumPy temporaries. No fastmath; the results differ from the
-reference by rounding only (BLAS/LAPACK sum in their own order): ≈ 1e-14 relative,
-tested to 1e-12.
+compiled pass per interval vector: assemble, factor and solve the knot system of the
+moving joints (:mod:`.kernel_band`), then sample v and a at the K fixed fractions of every
+piece and jerk at the 3 Gauss–Legendre nodes, and form ``f = w1 t_f² + w2 S2 + n Pv + m Pa``
+of eq (9): the ≈ 25 k floating-point operations of one evaluation and no NumPy
+temporaries. No fastmath; the results differ from the reference by rounding only
+(BLAS/LAPACK sum in their own order): ≈ 1e-14 relative, tested to 1e-12. Loops may be
+rearranged, but each value keeps its operations and their order: the GA trials behind the
+committed tables follow the fitness to the last bit (``tests/test_kernel_recorded.py``).
 
 Numba is imported here and nowhere else, by :func:`compiled` on the first evaluation
 (:mod:`.kernel_api` calls it). The machine code is cached on disk beside this file
@@ -24,8 +23,11 @@ from functools import cache
 
 import numpy as np
 
+from dualarm_cli.trajectory import kernel_band
+from dualarm_cli.trajectory.kernel_band import _assemble, _cholesky, _solve
+
 # The functions below are plain Python written for numba (they run uncompiled too, slowly);
-# :func:`compiled` compiles them. Band storage is LAPACK's upper: ab[3 + i − j, j] = A[i, j].
+# :func:`compiled` compiles them.
 
 
 def _block_sum(a, lo, n):  # pragma: no cover
@@ -66,136 +68,6 @@ def _pairwise_sum(a, program, stack):  # pragma: no cover
             top -= 1
             stack[top - 1] = stack[top - 1] + stack[top]
     return stack[0]
-
-
-def _assemble(hb, q, K1, inv_h, ab, y):  # pragma: no cover
-    """Band (4, N) and right-hand sides (N, J) of the knot system, as :func:`.bspline.assemble`.
-
-    Knot i + 1 (unknowns 2i, 2i + 1: v, a) gets piece i's right-knot entries and piece
-    i + 1's left-knot ones; piece i couples knots i and i + 1. ``inv_h[k − 1]`` = h^−k.
-    """
-    n = hb.shape[0]
-    J = q.shape[1]
-    # K1 by Hermite coordinate: 2, 4 left knot (v, a); 3, 5 right knot (v, a); 0 value.
-    k33, k35, k55 = K1[3, 3], K1[3, 5], K1[5, 5]
-    k22, k24, k44 = K1[2, 2], K1[2, 4], K1[4, 4]
-    k23, k25, k43, k45 = K1[2, 3], K1[2, 5], K1[4, 3], K1[4, 5]
-    k30, k20, k50, k40 = K1[3, 0], K1[2, 0], K1[5, 0], K1[4, 0]
-    for i in range(n):
-        inv_h[0, i] = 1.0 / hb[i]
-        inv_h[1, i] = inv_h[0, i] * inv_h[0, i]
-        inv_h[2, i] = inv_h[1, i] * inv_h[0, i]
-        inv_h[3, i] = inv_h[2, i] * inv_h[0, i]
-    for i in range(n - 1):
-        r, c = 2 * i, 2 * i + 1
-        ab[3, r] = k33 * inv_h[2, i] + k22 * inv_h[2, i + 1]
-        ab[2, c] = k35 * inv_h[1, i] + k24 * inv_h[1, i + 1]
-        ab[3, c] = k55 * inv_h[0, i] + k44 * inv_h[0, i + 1]
-        if i > 0:
-            ab[1, r] = k23 * inv_h[2, i]
-            ab[0, c] = k25 * inv_h[1, i]
-            ab[2, r] = k43 * inv_h[1, i]
-            ab[1, c] = k45 * inv_h[0, i]
-        else:
-            ab[1, r] = ab[2, r] = ab[0, c] = ab[1, c] = 0.0
-        ab[0, r] = 0.0  # knots i − 1 and i + 1 share no piece
-        for j in range(J):
-            d0 = q[i, j] - q[i + 1, j]
-            d1 = q[i + 1, j] - q[i + 2, j]
-            y[r, j] = -(k30 * inv_h[3, i] * d0 + k20 * inv_h[3, i + 1] * d1)
-            y[c, j] = -(k50 * inv_h[2, i] * d0 + k40 * inv_h[2, i + 1] * d1)
-
-
-def _cholesky(ab, dinv):  # pragma: no cover
-    """In-place upper banded Cholesky; False if not positive definite.
-
-    The arithmetic of LAPACK ``pbtf2`` (take the pivot's root, scale the row by 1/u_jj,
-    rank-1 update of the trailing band), written out for the half-bandwidth 3 of this
-    system so that the row stays in registers: every element gets the same operations
-    in the same order as in the general loop kept for the last three columns.
-    ``dinv`` (N,) receives 1/u_jj, so the solves multiply instead of divide (a division
-    is the slowest link of their dependency chains).
-    """
-    N = ab.shape[1]
-    for jj in range(N):
-        ajj = ab[3, jj]
-        if not ajj > 0.0:
-            return False
-        ajj = np.sqrt(ajj)
-        ab[3, jj] = ajj
-        rinv = 1.0 / ajj
-        dinv[jj] = rinv
-        if jj + 3 < N:
-            u1 = ab[2, jj + 1] * rinv
-            u2 = ab[1, jj + 2] * rinv
-            u3 = ab[0, jj + 3] * rinv
-            ab[2, jj + 1] = u1
-            ab[1, jj + 2] = u2
-            ab[0, jj + 3] = u3
-            ab[3, jj + 1] -= u1 * u1
-            ab[2, jj + 2] -= u2 * u1
-            ab[1, jj + 3] -= u3 * u1
-            ab[3, jj + 2] -= u2 * u2
-            ab[2, jj + 3] -= u3 * u2
-            ab[3, jj + 3] -= u3 * u3
-        else:
-            kn = N - 1 - jj
-            for t in range(1, kn + 1):
-                ab[3 - t, jj + t] *= rinv
-            for t in range(1, kn + 1):
-                ut = ab[3 - t, jj + t]
-                for s in range(t, kn + 1):
-                    ab[3 + t - s, jj + s] -= ab[3 - s, jj + s] * ut
-    return True
-
-
-def _solve(ab, dinv, y):  # pragma: no cover
-    """``Uᵀ U x = y`` in place for every column of y (N, J).
-
-    The operations of LAPACK ``tbsv`` per element in its order, arranged so that each
-    new unknown is computed from the last three, which stay in registers: forward,
-    ``x_k = (y_k − u_{k−3,k} x_{k−3} − u_{k−2,k} x_{k−2} − u_{k−1,k} x_{k−1}) / u_kk``;
-    backward, ``x_k = (z_k − x_{k+3} u_{k,k+3} − x_{k+2} u_{k,k+2} − x_{k+1} u_{k,k+1})
-    / u_kk`` (tbsv subtracts the same products from x_k in this order as it sweeps
-    back). Then the chain of one unknown to the next is one multiply, one subtract and
-    one multiply.
-    """
-    N, J = y.shape
-    for j in range(J):
-        for jj in range(min(3, N)):
-            acc = y[jj, j]
-            for ii in range(0, jj):
-                acc -= ab[3 + ii - jj, jj] * y[ii, j]
-            y[jj, j] = acc * dinv[jj]
-        x3 = y[0, j]
-        x2 = y[1, j] if N > 1 else 0.0
-        x1 = y[2, j] if N > 2 else 0.0
-        for jj in range(3, N):
-            acc = y[jj, j]
-            acc -= ab[0, jj] * x3
-            acc -= ab[1, jj] * x2
-            acc -= ab[2, jj] * x1
-            x = acc * dinv[jj]
-            y[jj, j] = x
-            x3, x2, x1 = x2, x1, x
-        for ii in range(N - 1, max(N - 4, -1), -1):
-            acc = y[ii, j]
-            for jj in range(N - 1, ii, -1):
-                if jj - ii <= 3:
-                    acc -= y[jj, j] * ab[3 + ii - jj, jj]
-            y[ii, j] = acc * dinv[ii]
-        if N > 3:
-            x1 = y[N - 3, j]
-            x2 = y[N - 2, j]
-            x3 = y[N - 1, j]
-            for ii in range(N - 4, -1, -1):
-                acc = y[ii, j]
-                acc -= x3 * ab[0, ii + 3]
-                acc -= x2 * ab[1, ii + 2]
-                acc -= x1 * ab[2, ii + 1]
-                x = acc * dinv[ii]
-                y[ii, j] = x
-                x3, x2, x1 = x2, x1, x
 
 
 def _sample_penalty(C, basis, limit, acc):  # pragma: no cover
@@ -323,15 +195,7 @@ def _fitness_rows(h, q, tables, scalars, program, out):  # pragma: no cover
     return failed
 
 
-_HELPERS = (
-    "_block_sum",
-    "_pairwise_sum",
-    "_assemble",
-    "_cholesky",
-    "_solve",
-    "_sample_penalty",
-    "_scale_columns",
-)
+_HELPERS = ("_block_sum", "_pairwise_sum", "_sample_penalty", "_scale_columns")
 
 
 @cache
@@ -362,6 +226,11 @@ def compiled():
 def _jit_all(jit):
     """Replaces the helpers by their compiled dispatchers (the kernels call them by global
     name, so they must be compiled first) and returns the compiled fitness kernel."""
+    for name in kernel_band.HELPERS:  # callees before callers
+        func = getattr(kernel_band, name)
+        setattr(kernel_band, name, jit(getattr(func, "py_func", func)))
+    for name in ("_assemble", "_cholesky", "_solve"):
+        globals()[name] = getattr(kernel_band, name)
     for name in _HELPERS:
         func = globals()[name]
         globals()[name] = jit(getattr(func, "py_func", func))
