@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 import pytest
 
 from dualarm_cli.config import IKConfig, PlannerConfig
 from dualarm_cli.errors import IKError
 from dualarm_cli.planning.master_slave import (
+    _repeats_previous,
     relative_pose_error,
     slave_joint_path,
     slave_motion_differential,
@@ -15,6 +17,7 @@ from dualarm_cli.planning.master_slave import (
     solve_waypoints,
 )
 from dualarm_cli.planning.path import master_path
+from dualarm_cli.robot.ik import solve_ik
 
 
 @pytest.fixture(scope="module")
@@ -90,3 +93,92 @@ def test_unreachable_waypoint_names_index_and_residual(dual):
     poses = master_path(T0, (0.0, 0.0, 1.5), 50)
     with pytest.raises(IKError, match=r"waypoint \d+ \(left arm\): residual [0-9.e-]+ > tolerance"):
         solve_waypoints(dual, poses, IKConfig(max_iterations=60))
+
+
+# --- repeated samples (the holds of the §6 timeline) are copied, not recomputed ----------
+
+
+def _held_master(waypoints, rng):
+    """Master samples with repeats: a hold at the first waypoint, a moving sample repeated
+    (non-zero velocity), a sample that repeats only the previous one's joints, a hold at
+    the last waypoint."""
+    _, wp = waypoints
+    q = wp.q_left[[0, 0, 0, 1, 1, 2, 2, 2, 3, 6, 6, 6]]
+    dq, ddq = np.zeros_like(q), np.zeros_like(q)
+    dq[3:9], ddq[3:9] = _master_motion(rng, 6)
+    dq[6:8], ddq[6:8] = dq[5], ddq[5]  # samples 6 and 7 repeat sample 5 exactly
+    return q, dq, ddq
+
+
+def _slave_path_every_sample(dual, q_left, q_right0, cfg):
+    """The slave path with IK solved at every sample (the computation the copies stand for)."""
+    out, warm = [], np.asarray(q_right0, float)
+    for q_l in q_left:
+        res = solve_ik(dual.right, dual.left.fk(q_l) @ dual.T_left_right, warm, cfg)
+        out.append(res.q)
+        warm = res.q
+    return np.array(out)
+
+
+def _exact_every_sample(dual, q_l, dq_l, ddq_l, q_r):
+    """The twist map evaluated at every sample with one pinv per sample."""
+    T_rl = np.linalg.inv(dual.T_left_right)
+    Ad = pin.SE3(T_rl[:3, :3].copy(), T_rl[:3, 3].copy()).action
+    dq, ddq, tw, ac = [], [], [], []
+    for i in range(len(q_l)):
+        V_L, A_L = dual.left.flange_twist_accel(q_l[i], dq_l[i], ddq_l[i])
+        V_R, A_R = Ad @ V_L, Ad @ A_L
+        J = dual.right.jacobian_local(q_r[i])
+        J_pinv = np.linalg.pinv(J)
+        v = J_pinv @ V_R
+        _, drift = dual.right.flange_twist_accel(q_r[i], v, np.zeros(7))
+        a = J_pinv @ (A_R - drift)
+        dq.append(v)
+        ddq.append(a)
+        tw.append(np.linalg.norm(J @ v - V_R))
+        ac.append(np.linalg.norm(J @ a + drift - A_R))
+    return np.array(dq), np.array(ddq), np.array(tw), np.array(ac)
+
+
+def _same_bits(a, b) -> bool:
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    return a.shape == b.shape and a.tobytes() == b.tobytes()
+
+
+def test_slave_path_copies_holds_bit_for_bit(dual, waypoints, rng):
+    q_l, _, _ = _held_master(waypoints, rng)
+    cfg = IKConfig().to_settings()
+    got = slave_joint_path(dual, dual.T_left_right, q_l, dual.q_right_start, cfg)
+    assert _same_bits(got, _slave_path_every_sample(dual, q_l, dual.q_right_start, cfg))
+
+
+def test_exact_map_copies_holds_bit_for_bit(dual, waypoints, rng):
+    q_l, dq_l, ddq_l = _held_master(waypoints, rng)
+    q_r = slave_joint_path(dual, dual.T_left_right, q_l, dual.q_right_start, IKConfig())
+    got = slave_motion_exact(dual, dual.T_left_right, q_l, dq_l, ddq_l, q_r)
+    want = _exact_every_sample(dual, q_l, dq_l, ddq_l, q_r)
+    for g, w in zip(got, want, strict=True):
+        assert _same_bits(g, w)
+    lean = slave_motion_exact(dual, dual.T_left_right, q_l, dq_l, ddq_l, q_r, residuals=False)
+    assert _same_bits(lean.dq, got.dq) and _same_bits(lean.ddq, got.ddq)
+    assert np.isnan(lean.twist_residual).all() and np.isnan(lean.accel_residual).all()
+
+
+def test_differential_map_copies_holds_bit_for_bit(dual, waypoints, rng):
+    q_l, dq_l, ddq_l = _held_master(waypoints, rng)
+    q_r = slave_joint_path(dual, dual.T_left_right, q_l, dual.q_right_start, IKConfig())
+    cfg = IKConfig().to_settings()
+    got = slave_motion_differential(dual, dual.T_left_right, q_l, dq_l, ddq_l, q_r, 1e-3, 1e-2, cfg)
+    for i in range(len(q_l)):  # each sample alone: nothing to copy from
+        one = slave_motion_differential(
+            dual, dual.T_left_right, *(a[[i]] for a in (q_l, dq_l, ddq_l, q_r)), 1e-3, 1e-2, cfg
+        )
+        for g, w in zip(got, one, strict=True):
+            assert _same_bits(g[i], w[0])
+
+
+def test_only_bit_identical_samples_count_as_repeats():
+    a = np.array([[0.0, 1.0], [0.0, 1.0], [-0.0, 1.0], [-0.0, np.nextafter(1.0, 2.0)]])
+    assert _repeats_previous(a).tolist() == [False, True, False, False]
+    b = np.array([[1.0], [1.0], [2.0], [2.0]])
+    assert _repeats_previous(a[:, :1], b).tolist() == [False, True, False, True]

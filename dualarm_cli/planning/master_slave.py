@@ -117,21 +117,67 @@ def _residuals(arm: Arm, q_r, dq_r, ddq_r, V_R, A_R) -> tuple[float, float]:
     return float(np.linalg.norm(J @ dq_r - V_R)), float(np.linalg.norm(J @ ddq_r + drift - A_R))
 
 
+def _repeats_previous(*samples) -> np.ndarray:
+    """``out[i]``: sample ``i`` has bit for bit the inputs of sample ``i − 1`` (n,) bool.
+
+    Each argument is (n, 7) [rad, rad/s or rad/s²]. Bits are compared, not values
+    (``−0.0`` and ``0.0`` differ), so a repeat is exactly a sample whose computation would
+    repeat the previous one's.
+    """
+    rows = [np.ascontiguousarray(s, dtype=float).view(np.int64) for s in samples]
+    out = np.zeros(len(rows[0]), bool)
+    out[1:] = True
+    for r in rows:
+        out[1:] &= (r[1:] == r[:-1]).all(axis=1)
+    return out
+
+
 def slave_motion_exact(
-    dual: DualArm, T_left_right: np.ndarray, q_left, dq_left, ddq_left, q_right
+    dual: DualArm,
+    T_left_right: np.ndarray,
+    q_left,
+    dq_left,
+    ddq_left,
+    q_right,
+    residuals: bool = True,
 ) -> SlaveMotion:
-    """Exact slave velocities/accelerations by the rigid-grasp twist map (arrays (n, 7))."""
+    """Exact slave velocities/accelerations by the rigid-grasp twist map (arrays (n, 7)).
+
+    A sample whose inputs equal the previous sample's (the master standing still in the
+    holds of the §6 timeline) gets that sample's outputs copied: the map is a function of
+    the sample alone, so the copy is what computing it again would give, bit for bit.
+
+    Args:
+        dual: The two arms. T_left_right: The fixed grasp (4, 4).
+        q_left, dq_left, ddq_left: Master joints [rad], [rad/s], [rad/s²], (n, 7).
+        q_right: Slave joints [rad] (n, 7), e.g. from :func:`slave_joint_path`.
+        residuals: Also compute the grasp residuals; ``False`` leaves them NaN (the
+            transport reference uses only ``dq`` and ``ddq``).
+    """
     T_rl = se3(np.linalg.inv(T_left_right))
     n = len(q_left)
     dq, ddq, tw, ac = np.zeros((n, 7)), np.zeros((n, 7)), np.zeros(n), np.zeros(n)
-    for i in range(n):
+    if not residuals:
+        tw[:], ac[:] = np.nan, np.nan
+    repeat = _repeats_previous(q_left, dq_left, ddq_left, q_right)
+    new = np.flatnonzero(~repeat)
+    # One batched pinv: LAPACK's SVD and the same products per matrix as pinv of each.
+    J = np.array([dual.right.jacobian_local(q_right[i]) for i in new]).reshape(-1, 6, 7)
+    J_pinv = np.linalg.pinv(J)
+    for k, i in enumerate(new):
         V_R, A_R = _master_twists(dual, q_left[i], dq_left[i], ddq_left[i], T_rl)
-        J_pinv = np.linalg.pinv(dual.right.jacobian_local(q_right[i]))
-        dq[i] = J_pinv @ V_R
+        dq[i] = J_pinv[k] @ V_R
         _, drift = dual.right.flange_twist_accel(q_right[i], dq[i], np.zeros(7))
-        ddq[i] = J_pinv @ (A_R - drift)
-        tw[i], ac[i] = _residuals(dual.right, q_right[i], dq[i], ddq[i], V_R, A_R)
-    return SlaveMotion(dq, ddq, tw, ac)
+        ddq[i] = J_pinv[k] @ (A_R - drift)
+        if residuals:
+            tw[i], ac[i] = _residuals(dual.right, q_right[i], dq[i], ddq[i], V_R, A_R)
+    src = _last_computed(repeat)
+    return SlaveMotion(dq[src], ddq[src], tw[src], ac[src])
+
+
+def _last_computed(repeat: np.ndarray) -> np.ndarray:
+    """Per sample, the index of the latest sample at or before it that is not a repeat."""
+    return np.maximum.accumulate(np.where(repeat, 0, np.arange(len(repeat))))
 
 
 def slave_motion_differential(
@@ -144,12 +190,20 @@ def slave_motion_differential(
     dt: float,
     dt_a: float,
     cfg: IKSettings,
+    residuals: bool = True,
 ) -> SlaveMotion:
-    """The paper's differential-motion slave velocities (eqs 4–6) and accelerations (eq 7)."""
+    """The paper's differential-motion slave velocities (eqs 4–6) and accelerations (eq 7).
+
+    As for :func:`slave_motion_exact`, a sample repeating the previous one's inputs gets
+    its outputs copied, and ``residuals=False`` leaves the residuals NaN.
+    """
     T_rl = se3(np.linalg.inv(T_left_right))
     n = len(q_left)
     dq, ddq, tw, ac = np.zeros((n, 7)), np.zeros((n, 7)), np.zeros(n), np.zeros(n)
-    for i in range(n):
+    if not residuals:
+        tw[:], ac[:] = np.nan, np.nan
+    repeat = _repeats_previous(q_left, dq_left, ddq_left, q_right)
+    for i in np.flatnonzero(~repeat):
         q_l, q_r = q_left[i], q_right[i]
         T_next = dual.left.fk(q_l + dq_left[i] * dt) @ T_left_right  # eqs (4)–(6)
         q_next, _ = _ik_or_raise(dual.right, T_next, q_r, cfg, f"sample {i} (eq 5)")
@@ -158,9 +212,11 @@ def slave_motion_differential(
         T_next_a = dual.left.fk(q_l + dq_l_a) @ T_left_right
         q_next_a, _ = _ik_or_raise(dual.right, T_next_a, q_r, cfg, f"sample {i} (eq 7)")
         ddq[i] = 2.0 * (q_next_a - q_r - dq[i] * dt_a) / dt_a**2
-        V_R, A_R = _master_twists(dual, q_l, dq_left[i], ddq_left[i], T_rl)
-        tw[i], ac[i] = _residuals(dual.right, q_r, dq[i], ddq[i], V_R, A_R)
-    return SlaveMotion(dq, ddq, tw, ac)
+        if residuals:
+            V_R, A_R = _master_twists(dual, q_l, dq_left[i], ddq_left[i], T_rl)
+            tw[i], ac[i] = _residuals(dual.right, q_r, dq[i], ddq[i], V_R, A_R)
+    src = _last_computed(repeat)
+    return SlaveMotion(dq[src], ddq[src], tw[src], ac[src])
 
 
 def slave_joint_path(
@@ -170,10 +226,20 @@ def slave_joint_path(
     q_right0: np.ndarray,
     cfg: IKSettings,
 ) -> np.ndarray:
-    """Slave joints (n, 7) along master joints (n, 7), IK warm-started sample to sample."""
-    out = np.zeros_like(np.asarray(q_left, float))
+    """Slave joints (n, 7) along master joints (n, 7), IK warm-started sample to sample.
+
+    Where the master stands still (the holds of the §6 timeline) the target repeats; IK
+    warm-started at its own converged solution stops at its first residual, already
+    within tolerance, and returns that start unchanged, so the previous row is copied.
+    """
+    q_left = np.asarray(q_left, float)
+    out = np.zeros_like(q_left)
     warm = np.asarray(q_right0, float)
+    repeat = _repeats_previous(q_left)
     for i, q_l in enumerate(q_left):
+        if repeat[i]:
+            out[i] = out[i - 1]
+            continue
         out[i], _ = _ik_or_raise(
             dual.right, dual.left.fk(q_l) @ T_left_right, warm, cfg, f"sample {i} (right arm)"
         )

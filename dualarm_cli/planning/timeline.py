@@ -101,10 +101,10 @@ def dual_reference(
     T_lr = dual.T_left_right
     q_r = slave_joint_path(dual, T_lr, q_l, dual.q_right_start, ik)
     if slave_method == "exact":
-        slave = slave_motion_exact(dual, T_lr, q_l, dq_l, ddq_l, q_r)
+        slave = slave_motion_exact(dual, T_lr, q_l, dq_l, ddq_l, q_r, residuals=False)
     else:
         slave = slave_motion_differential(
-            dual, T_lr, q_l, dq_l, ddq_l, q_r, dt_velocity_s, dt_acceleration_s, ik
+            dual, T_lr, q_l, dq_l, ddq_l, q_r, dt_velocity_s, dt_acceleration_s, ik, False
         )
     return DualReference(
         t, q_l, dq_l, ddq_l, q_r, slave.dq, slave.ddq, hold_before_s, hold_before_s + t_f

@@ -9,6 +9,7 @@ are kept inside their limits.
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -40,28 +41,38 @@ def pose_error(arm: Arm, q: np.ndarray, T_world_target: np.ndarray) -> np.ndarra
     return pin.log6(iMd).vector
 
 
+#: The 6 × 6 identity of the damped normal equations (one array, not one per iteration).
+_EYE6 = np.eye(6)
+
+
+def _norm(v: np.ndarray) -> float:
+    """``‖v‖`` as ``np.linalg.norm`` computes it for a vector, ``sqrt(v · v)``, without its
+    argument handling (the same dot and the same correctly rounded square root)."""
+    return math.sqrt(v.dot(v))
+
+
 def solve_ik(
     arm: Arm, T_world_target: np.ndarray, q0: np.ndarray, cfg: IKSettings | None = None
 ) -> IKResult:
     """Joints that put the flange at ``T_world_target`` (4, 4), warm-started at ``q0`` (7,)."""
     cfg = cfg or IKSettings()
-    q = np.clip(np.asarray(q0, float).copy(), arm.limits.q_lower, arm.limits.q_upper)
-    T_base_target = np.linalg.inv(arm.T_world_base) @ T_world_target
-    target = se3(T_base_target)
+    lower, upper = arm.limits.q_lower, arm.limits.q_upper
+    q = np.asarray(q0, float).clip(lower, upper)
+    target = se3(arm.T_base_world @ T_world_target)
     model, data, fid = arm.model, arm.data, arm.flange_id
     err_norm = np.inf
     for it in range(cfg.max_iterations + 1):
         pin.framesForwardKinematics(model, data, q)
         iMd = data.oMf[fid].actInv(target)
         err = pin.log6(iMd).vector
-        err_norm = float(np.linalg.norm(err))
+        err_norm = _norm(err)
         if err_norm <= cfg.tolerance or it == cfg.max_iterations:
             break
         J = -pin.Jlog6(iMd.inverse()) @ pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL)
         lam = cfg.damping + 1e-4 * err_norm**2
-        dq = -J.T @ np.linalg.solve(J @ J.T + lam * np.eye(6), err)
-        step = np.max(np.abs(dq))
+        dq = -J.T @ np.linalg.solve(J @ J.T + lam * _EYE6, err)
+        step = np.abs(dq).max()
         if step > cfg.max_step_rad:
             dq *= cfg.max_step_rad / step
-        q = np.clip(q + dq, arm.limits.q_lower, arm.limits.q_upper)
+        q = (q + dq).clip(lower, upper)
     return IKResult(q=q, residual=err_norm, iterations=it, converged=err_norm <= cfg.tolerance)

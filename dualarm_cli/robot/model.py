@@ -8,6 +8,7 @@ thin, shape-checked wrappers returning numpy arrays in world or flange (``LOCAL`
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -130,6 +131,11 @@ class Arm:
         self.flange_id = self.model.getFrameId(FLANGE)
         self.T_world_base = np.eye(4) if T_world_base is None else np.asarray(T_world_base, float)
         self.limits = read_limits(self.model_file)
+
+    @functools.cached_property
+    def T_base_world(self) -> np.ndarray:
+        """``T_world_base⁻¹`` (4, 4), inverted once (IK maps every target through it)."""
+        return np.linalg.inv(self.T_world_base)
 
     def fk(self, q: np.ndarray) -> np.ndarray:
         """Flange pose ``T_world_flange`` (4, 4) at joints ``q`` [rad] (7,)."""
