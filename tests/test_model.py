@@ -10,7 +10,7 @@ from dualarm_cli.errors import ModelError
 from dualarm_cli.robot import iiwa14_data as data
 from dualarm_cli.robot.dh import dh_fk
 from dualarm_cli.robot.mjcf_builder import ARM_XML, build_arm_xml
-from dualarm_cli.robot.model import Arm, read_limits, resolve_model_file, translation
+from dualarm_cli.robot.model import Arm, read_limits, resolve_model_file, translation, vector_norm
 
 
 def random_configs(arm, rng, n):
@@ -144,3 +144,10 @@ def test_dual_scene_loads_both_arms_box_and_inactive_welds(dual):
         grasp = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, f"box_{side}_grasp")
         # The box's grasp sites sit on the flanges at the start pose (to 1 mm).
         assert np.linalg.norm(d.site_xpos[grasp] - d.site_xpos[sid]) < 1e-3
+
+
+def test_vector_norm_is_numpys_norm_bit_for_bit(rng):
+    for size in (3, 4, 6, 7):
+        for v in rng.normal(scale=10.0 ** rng.integers(-12, 6), size=(200, size)):
+            assert vector_norm(v) == float(np.linalg.norm(v))
+    assert vector_norm(np.zeros(3)) == 0.0 and np.isnan(vector_norm(np.array([np.nan, 1.0])))

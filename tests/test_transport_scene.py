@@ -10,8 +10,10 @@ import pytest
 from dualarm_cli.control import JointReference, PDController, PDGains
 from dualarm_cli.control.load_ramp import LoadRamp, load_share, smoothstep
 from dualarm_cli.errors import ModelError
+from dualarm_cli.robot.model import Arm
 from dualarm_cli.robot.payload import StackedArms, arm_with_payload, box_share
-from dualarm_cli.sim.box_trace import support_force, weld_violation
+from dualarm_cli.sim.box_trace import StateRecorder, replay, support_force, weld_violation
+from dualarm_cli.sim.dual_scene import SIDES, box_pose, grasp_forces, squeeze_force
 from dualarm_cli.sim.transport_scene import (
     GraspSettings,
     SolverSettings,
@@ -209,3 +211,47 @@ def test_the_weld_anchor_decides_which_box_model_is_consistent(dual, anchor, box
         mujoco.mj_step(m, d)
     err = max(np.abs(d.qpos[idx.arms[s].qpos] - q0[s]).max() for s in ("left", "right"))
     assert (err < 1e-6) if consistent else (err > 3e-5)
+
+
+def _trace_state_by_state(m, idx, states, eq_active):
+    """Each recorded state measured with the public functions at their defaults."""
+    d = mujoco.MjData(m)
+    d.eq_active[:] = eq_active
+    rows = []
+    for i in range(len(states.t)):
+        d.time = states.t[i]
+        d.qpos[:], d.qvel[:], d.ctrl[:] = states.qpos[i], states.qvel[i], states.ctrl[i]
+        mujoco.mj_forward(m, d)
+        centre, tilt = box_pose(d, idx)
+        f = grasp_forces(m, d, idx)
+        violation = {s: weld_violation(m, d, idx.welds[s]) for s in SIDES}
+        rows.append(
+            (centre, tilt, f, squeeze_force(m, d, idx), support_force(m, d, idx), violation)
+        )
+    return rows
+
+
+def test_replay_equals_measuring_each_state_alone(scene, rng):
+    """Replay reuses each state's weld forces and the box's geoms; the trace is unchanged."""
+    m, d = scene.model, mujoco.MjData(scene.model)
+    d.qpos[:], d.qvel[:], d.eq_active[:] = scene.data.qpos, scene.data.qvel, scene.data.eq_active
+    recorder = StateRecorder(m, 40, 4)
+    recorder.record(d)
+    gravity = StackedArms(*(Arm() for _ in SIDES))  # a rough hold: the box starts to move
+    for k in range(40):
+        q = d.qpos[both_arms_slot(m).qpos]
+        d.ctrl[:] = gravity.gravity(q) + rng.normal(scale=5.0, size=14)
+        mujoco.mj_step(m, d)
+        if k % recorder.every == 0:
+            recorder.on_step(k, d)
+    states = recorder.states()
+    trace = replay(m, scene.index, states, d.eq_active.copy())
+    want = _trace_state_by_state(m, scene.index, states, d.eq_active.copy())
+    assert len(want) == len(trace.t) > 5
+    for i, (centre, tilt, f, squeeze, support, violation) in enumerate(want):
+        assert trace.centre_m[i].tobytes() == centre.tobytes() and trace.tilt_deg[i] == tilt
+        assert trace.squeeze_n[i] == squeeze and trace.support_force_n[i] == support
+        for s in SIDES:
+            assert trace.weld_force_n[s][i].tobytes() == f[s].tobytes()
+            assert (trace.weld_gap_m[s][i], trace.weld_twist_deg[s][i]) == violation[s]
+    assert np.ptp(trace.squeeze_n) > 0 and trace.support_force_n.max() > 0

@@ -9,13 +9,12 @@ are kept inside their limits.
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
 
-from dualarm_cli.robot.model import Arm, se3
+from dualarm_cli.robot.model import Arm, se3, vector_norm
 from dualarm_cli.robot.spec import IKSettings
 
 
@@ -45,12 +44,6 @@ def pose_error(arm: Arm, q: np.ndarray, T_world_target: np.ndarray) -> np.ndarra
 _EYE6 = np.eye(6)
 
 
-def _norm(v: np.ndarray) -> float:
-    """``‖v‖`` as ``np.linalg.norm`` computes it for a vector, ``sqrt(v · v)``, without its
-    argument handling (the same dot and the same correctly rounded square root)."""
-    return math.sqrt(v.dot(v))
-
-
 def solve_ik(
     arm: Arm, T_world_target: np.ndarray, q0: np.ndarray, cfg: IKSettings | None = None
 ) -> IKResult:
@@ -65,7 +58,7 @@ def solve_ik(
         pin.framesForwardKinematics(model, data, q)
         iMd = data.oMf[fid].actInv(target)
         err = pin.log6(iMd).vector
-        err_norm = _norm(err)
+        err_norm = vector_norm(err)
         if err_norm <= cfg.tolerance or it == cfg.max_iterations:
             break
         J = -pin.Jlog6(iMd.inverse()) @ pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL)

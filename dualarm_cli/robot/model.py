@@ -9,6 +9,7 @@ thin, shape-checked wrappers returning numpy arrays in world or flange (``LOCAL`
 from __future__ import annotations
 
 import functools
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -100,6 +101,13 @@ def read_limits(path: Path) -> ArmLimits:
 
 def se3(T: np.ndarray) -> pin.SE3:
     return pin.SE3(T[:3, :3].copy(), T[:3, 3].copy())
+
+
+def vector_norm(v: np.ndarray) -> float:
+    """``‖v‖`` of a float vector exactly as ``np.linalg.norm`` computes it, ``sqrt(v · v)``
+    (the same dot product, a correctly rounded square root), without its argument
+    handling: IK and the replay of a lift call it at every iteration or recorded state."""
+    return math.sqrt(v.dot(v))
 
 
 def translation(xyz) -> np.ndarray:

@@ -16,6 +16,7 @@ from typing import NamedTuple
 import numpy as np
 
 from dualarm_cli._mujoco import mujoco
+from dualarm_cli.robot.model import vector_norm
 from dualarm_cli.sim.dual_scene import SIDES, SceneIndex, box_pose, grasp_forces, squeeze_force
 
 
@@ -107,21 +108,31 @@ def weld_violation(m: mujoco.MjModel, d: mujoco.MjData, weld: int) -> tuple[floa
     mujoco.mju_mulQuat(rel, q1_inv, d.xquat[b2])
     mujoco.mju_negQuat(rel_inv, m.eq_data[weld, 6:10])
     mujoco.mju_mulQuat(err, rel_inv, rel)
-    angle = 2.0 * np.arctan2(np.linalg.norm(err[1:]), abs(err[0]))
-    return float(np.linalg.norm(p1 - p2)), float(np.degrees(angle))
+    angle = 2.0 * np.arctan2(vector_norm(err[1:]), abs(err[0]))
+    return vector_norm(p1 - p2), float(np.degrees(angle))
 
 
-def support_force(m: mujoco.MjModel, d: mujoco.MjData, idx: SceneIndex) -> float:
-    """Sum of the normal forces [N] of every contact between the support and the box."""
-    box_geoms = np.flatnonzero(m.geom_bodyid == idx.box_body)
+def support_force(
+    m: mujoco.MjModel, d: mujoco.MjData, idx: SceneIndex, box_geoms: frozenset | None = None
+) -> float:
+    """Sum of the normal forces [N] of every contact between the support and the box.
+
+    ``box_geoms``: the box's geom ids, if already looked up (:func:`box_geom_ids`).
+    """
+    box = box_geom_ids(m, idx) if box_geoms is None else box_geoms
     f6, total = np.zeros(6), 0.0
     for i in range(d.ncon):
         c = d.contact[i]
         pair = {int(c.geom1), int(c.geom2)}
-        if idx.support_geom in pair and pair & set(box_geoms.tolist()):
+        if idx.support_geom in pair and pair & box:
             mujoco.mj_contactForce(m, d, i, f6)
             total += f6[0]
     return float(total)
+
+
+def box_geom_ids(m: mujoco.MjModel, idx: SceneIndex) -> frozenset:
+    """Ids of the box's geoms."""
+    return frozenset(np.flatnonzero(m.geom_bodyid == idx.box_body).tolist())
 
 
 def replay(
@@ -142,6 +153,7 @@ def replay(
     gap, twist = {s: np.zeros(n) for s in SIDES}, {s: np.zeros(n) for s in SIDES}
     flange = {s: np.zeros((n, 3)) for s in SIDES}
     squeeze, support = np.zeros(n), np.zeros(n)
+    box_geoms = box_geom_ids(m, idx)
     for i in range(n):
         d.time = states.t[i]
         d.qpos[:], d.qvel[:], d.ctrl[:] = states.qpos[i], states.qvel[i], states.ctrl[i]
@@ -152,6 +164,6 @@ def replay(
             force[side][i] = f[side]
             gap[side][i], twist[side][i] = weld_violation(m, d, idx.welds[side])
             flange[side][i] = d.site_xpos[idx.arms[side].flange_site]
-        squeeze[i] = squeeze_force(m, d, idx)
-        support[i] = support_force(m, d, idx)
+        squeeze[i] = squeeze_force(m, d, idx, f)
+        support[i] = support_force(m, d, idx, box_geoms)
     return BoxTrace(states.t.copy(), centre, tilt, force, squeeze, support, gap, twist, flange)

@@ -134,6 +134,11 @@ def box_pose(d: mujoco.MjData, idx: SceneIndex) -> tuple[np.ndarray, float]:
     return d.xpos[idx.box_body].copy(), tilt
 
 
+#: The equality rows' type as a plain int: comparing an int array with MuJoCo's enum
+#: object goes through Python objects (tens of µs per call); the values are the same.
+_EQUALITY = int(mujoco.mjtConstraint.mjCNSTR_EQUALITY)
+
+
 def grasp_forces(m: mujoco.MjModel, d: mujoco.MjData, idx: SceneIndex) -> dict[str, np.ndarray]:
     """World-frame force [N] (3,) that each weld applies to the box, from its constraint rows.
 
@@ -141,24 +146,30 @@ def grasp_forces(m: mujoco.MjModel, d: mujoco.MjData, idx: SceneIndex) -> dict[s
     free-joint translational dofs (world-frame linear velocity), is the force on the box.
     Requires the scene's dense Jacobian (``option jacobian="dense"``).
     """
-    J = d.efc_J[: d.nefc * m.nv].reshape(d.nefc, m.nv)
+    nefc = d.nefc
+    J = d.efc_J[: nefc * m.nv].reshape(nefc, m.nv)
+    equality = d.efc_type[:nefc] == _EQUALITY
+    ids, force = d.efc_id[:nefc], d.efc_force[:nefc]
     out = {}
     for side in SIDES:
-        rows = (d.efc_type[: d.nefc] == mujoco.mjtConstraint.mjCNSTR_EQUALITY) & (
-            d.efc_id[: d.nefc] == idx.welds[side]
-        )
-        f = J[rows].T @ d.efc_force[: d.nefc][rows]
+        rows = equality & (ids == idx.welds[side])
+        f = J[rows].T @ force[rows]
         out[side] = f[idx.box_dof : idx.box_dof + 3].copy()
     return out
 
 
-def squeeze_force(m: mujoco.MjModel, d: mujoco.MjData, idx: SceneIndex) -> float:
+def squeeze_force(
+    m: mujoco.MjModel,
+    d: mujoco.MjData,
+    idx: SceneIndex,
+    forces: dict[str, np.ndarray] | None = None,
+) -> float:
     """Internal force of the grasp [N]: ``(f_L − f_R)/2`` along the left-to-right grasp line.
 
     Positive when the flanges push the box together (compression), negative when they
-    pull it apart.
+    pull it apart. ``forces``: :func:`grasp_forces` of this state, if already computed.
     """
-    f = grasp_forces(m, d, idx)
+    f = grasp_forces(m, d, idx) if forces is None else forces
     p_l = d.site_xpos[idx.box_grasp_sites["left"]]
     p_r = d.site_xpos[idx.box_grasp_sites["right"]]
     e = (p_r - p_l) / np.linalg.norm(p_r - p_l)
