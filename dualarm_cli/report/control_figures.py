@@ -13,6 +13,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
+from dualarm_cli.report.legends import pin_best
+
 COLORS = plt.cm.tab10(np.arange(7))
 
 
@@ -44,8 +46,9 @@ def error_pair(run, label: str, pa: str, pb: str):
     fig, axes = plt.subplots(1, 2, figsize=(12, 3.6), sharex=True)
     _joints(axes[0], t, e1, "e1 [rad]", f"{pa} {label}: joint angle error".strip())
     _joints(axes[1], t, e2, "θ̇ − θ̇d [rad/s]", f"{pb} {label}: joint velocity error".strip())
-    axes[0].legend(ncol=4, fontsize=7)
+    legend = axes[0].legend(ncol=4, fontsize=7)
     fig.tight_layout()
+    pin_best(legend)
     return fig
 
 
@@ -82,8 +85,9 @@ def gravity_figure(runs: dict, t_full, bounds):
         ax.plot(t_full, -bounds.ka[:, j], "k:", lw=0.8, label="−k_a")
         ax.set(xlabel="t [s]", ylabel="e1 [rad]", title=f"joint {j + 1}: gravity model or not")
         ax.grid(alpha=0.3)
-    axes[0].legend(fontsize=7)
+    legend = axes[0].legend(fontsize=7)
     fig.tight_layout()
+    pin_best(legend)
     return fig
 
 

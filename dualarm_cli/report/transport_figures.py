@@ -17,6 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from dualarm_cli.report.legends import pin_best
 from dualarm_cli.sim.dual_scene import SIDES
 
 COLORS = plt.cm.tab10(np.arange(10))
@@ -172,11 +173,12 @@ def figure_10g(paths: dict, motion):
     ax3.set(zlim=(centre[2] - half, centre[2] + half))
     ax3.set_box_aspect((1, 1, 1))
     ax3.set(xlabel="x [m]", ylabel="y [m]", zlabel="z [m]", title="(g) flange paths (world)")
-    ax3.legend(fontsize=7)
+    ax3.legend(fontsize=7)  # left searching: a 3D axes projects its lines only when drawn
     ax.set(xlabel="t [s]", ylabel="‖p − p_d‖ [mm]", title="distance of actual from desired flange")
     ax.grid(alpha=0.3)
-    ax.legend(fontsize=7)
+    legend = ax.legend(fontsize=7)
     fig.tight_layout()
+    pin_best(legend)
     return fig
 
 
@@ -212,12 +214,15 @@ def load_transfer_figure(traces: dict, motion):
         ("Δz [m]", "box centre height change"),
         ("tilt [deg]", "box tilt"),
     )
+    legends = []
     for ax, (ylabel, title) in zip(axes.ravel(), titles, strict=True):
         _motion_span(ax, motion)
         ax.set(ylabel=ylabel, title=title)
         ax.grid(alpha=0.3)
-        ax.legend(fontsize=7)
+        legends.append(ax.legend(fontsize=7))
     for ax in axes[1]:
         ax.set_xlabel("t [s]")
     fig.tight_layout()
+    for legend in legends:
+        pin_best(legend)
     return fig
