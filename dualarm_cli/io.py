@@ -37,6 +37,7 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 from pydantic import BaseModel
 
@@ -238,6 +239,43 @@ def markdown_table(df: pd.DataFrame, floatfmt: str = ".6g") -> str:
     return df.to_markdown(index=False, floatfmt=floatfmt) + "\n"
 
 
+#: How every table's floats are written (10 significant digits).
+CSV_FLOAT_FORMAT = "%.10g"
+
+
+def write_csv(path: Path, df: pd.DataFrame, float_format: str = CSV_FLOAT_FORMAT) -> None:
+    """``df.to_csv(path, index=False, float_format=float_format)``, faster for all-float tables.
+
+    The time series of the simulation stages are float columns only, thousands of rows;
+    for them the rows are formatted directly, as pandas formats them: each value with
+    ``float_format``, NaN as an empty field, names as the header (pandas' own writer for
+    any other table, and for names that need quoting). The bytes are the same.
+    """
+    plain = all(isinstance(c, str) and not set(c) & set(',"\r\n') for c in df.columns)
+    # one column: csv quotes a lone empty field (a NaN) as "", left to pandas
+    if not plain or df.shape[1] < 2 or len(df) == 0 or any(t != np.float64 for t in df.dtypes):
+        df.to_csv(path, index=False, float_format=float_format)
+        return
+    row = ",".join([float_format] * df.shape[1])
+    lines = [",".join(df.columns)]
+    values = df.to_numpy()
+    if np.isnan(values).any():
+        lines += [",".join("" if v != v else float_format % v for v in r) for r in values.tolist()]
+    else:
+        lines += [row % tuple(r) for r in values.tolist()]
+    Path(path).write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+
+def save_figure_files(fig: Any, png: Path, pdf: Path) -> None:
+    """Saves a matplotlib figure as PNG (130 dpi) and PDF, cropped to its content, and
+    closes it; the PDF has no creation date, so the same data gives byte-identical files."""
+    import matplotlib.pyplot as plt
+
+    fig.savefig(png, dpi=130, bbox_inches="tight")
+    fig.savefig(pdf, bbox_inches="tight", metadata={"CreationDate": None})
+    plt.close(fig)
+
+
 class RunWriter:
     """Collects one run's outputs in a temporary folder and publishes them at the end.
 
@@ -300,19 +338,19 @@ class RunWriter:
                     )
             df = df.drop(columns=timed)
         p = self.path(f"{name}.csv")
-        df.to_csv(p, index=False, float_format="%.10g")
+        write_csv(p, df, CSV_FLOAT_FORMAT)
         if markdown:
             self.write_text(f"{name}.md", markdown_table(df, floatfmt))
         return p
 
     def save_figure(self, name: str, fig: Any) -> None:
         """Saves a matplotlib figure as ``<name>.png`` and ``<name>.pdf`` and closes it."""
-        import matplotlib.pyplot as plt
+        save_figure_files(fig, *self.figure_paths(name))
 
-        fig.savefig(self.path(f"{name}.png"), dpi=130, bbox_inches="tight")
-        # no creation date: the same data gives byte-identical files
-        fig.savefig(self.path(f"{name}.pdf"), bbox_inches="tight", metadata={"CreationDate": None})
-        plt.close(fig)
+    def figure_paths(self, name: str) -> tuple[Path, Path]:
+        """The ``<name>.png`` and ``<name>.pdf`` a figure is saved to (e.g. by a worker
+        process, with :func:`save_figure_files`)."""
+        return self.path(f"{name}.png"), self.path(f"{name}.pdf")
 
     def manifest(self, status: str, error: str | None = None) -> dict[str, Any]:
         return {

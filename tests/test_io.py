@@ -6,6 +6,7 @@ import json
 import subprocess
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -156,3 +157,40 @@ def test_timings_leave_the_tables_and_json_and_figures_are_byte_identical(tmp_pa
     }
     for f in ("t.csv", "t.md", "summary.json", "fig.png", "fig.pdf", "manifest.json"):
         assert (a / f).read_bytes() == (b / f).read_bytes(), f
+
+
+def _pandas_csv(tmp_path, df, float_format="%.10g") -> bytes:
+    p = tmp_path / "pandas.csv"
+    df.to_csv(p, index=False, float_format=float_format)
+    return p.read_bytes()
+
+
+def test_write_csv_writes_pandas_bytes_for_float_tables(tmp_path, rng):
+    from dualarm_cli.io import write_csv
+
+    special = [np.nan, np.inf, -np.inf, -0.0, 0.0, 5e-324, 1e300, 123456789012.0, 0.1 + 0.2]
+    for shape, with_special in (((50, 3), False), ((200, 9), True), ((1, 2), True)):
+        values = rng.normal(size=shape) * 10.0 ** rng.integers(-15, 15, size=shape)
+        if with_special:
+            cells = rng.integers(0, values.size, size=min(values.size, 2 * len(special)))
+            values.flat[cells] = np.resize(special, len(cells))
+        df = pd.DataFrame(values, columns=[f"e1_j{j}" for j in range(shape[1])])
+        for fmt in ("%.10g", "%.6g"):
+            write_csv(tmp_path / "ours.csv", df, fmt)
+            assert (tmp_path / "ours.csv").read_bytes() == _pandas_csv(tmp_path, df, fmt)
+
+
+def test_write_csv_matches_pandas_on_edge_tables(tmp_path):
+    from dualarm_cli.io import write_csv
+
+    frames = [
+        pd.DataFrame({"a": [1, 2], "b": [0.5, np.nan]}),  # an int column
+        pd.DataFrame({"run": ["blf", "pd"], "x": [0.1, 0.2]}),  # a string column
+        pd.DataFrame({"x": [np.nan, 1.0]}),  # one column: a lone empty field is quoted
+        pd.DataFrame({"a,b": [1.0, 2.0], 'say "x"': [3.0, np.nan]}),  # names to quote
+        pd.DataFrame({"a": [], "b": []}, dtype=float),  # no rows
+        pd.DataFrame({"": [1.0, np.nan], " t s": [2.0, 3.0], "e1 ": [-0.0, 4.0]}),  # fast path
+    ]
+    for df in frames:
+        write_csv(tmp_path / "ours.csv", df)
+        assert (tmp_path / "ours.csv").read_bytes() == _pandas_csv(tmp_path, df)
