@@ -206,3 +206,71 @@ def test_a_disturbance_after_the_end_is_one_warning(caplog):
         ["simulation.duration_s=5", "robustness.disturbance.step_time_s=2"],
     )
     assert warn_meaningless(ok) == []
+
+
+def _files(folder: Path) -> dict[str, bytes]:
+    """Every output file's bytes but the manifest and the timings (wall times, dates)."""
+    skip = {"manifest.json", "timings.json", "timings.csv"}
+    return {
+        str(p.relative_to(folder)): p.read_bytes()
+        for p in sorted(folder.rglob("*"))
+        if p.is_file() and p.name not in skip
+    }
+
+
+@pytest.fixture(scope="module")
+def tiny_cfg():
+    """Three runs (pd, blf, computed torque), two robustness runs, 1 s each."""
+    cfg = load_config(
+        ControlStageConfig,
+        EXPERIMENT,
+        [
+            "simulation.duration_s=1",
+            "robustness.disturbance.step_time_s=0.5",
+            "robustness.runs=[pd, blf]",
+            "robustness.payload.masses_kg=[5]",
+        ],
+    )
+    return cfg.model_copy(update={"runs": cfg.runs[:3]})
+
+
+def test_runs_and_figures_in_two_processes_write_the_same_files(tmp_path, tiny_cfg):
+    from dualarm_cli.io import open_run
+    from dualarm_cli.pipeline.control import compute_control, write_outputs
+
+    cfg, folders = tiny_cfg, {}
+    for jobs in (1, 2):
+        res = compute_control(cfg, jobs=jobs)
+        assert [(o.case, o.run) for o in res.robustness] == [
+            (case, run)
+            for case in ("disturbance", "payload_5kg", "sensor_noise")
+            for run in ("pd", "blf")
+        ]
+        folders[jobs] = tmp_path / f"jobs{jobs}"
+        with open_run(folders[jobs], "control", cfg, cfg.seed) as run_dir:
+            write_outputs(run_dir, res, jobs)
+    serial, parallel = _files(folders[1]), _files(folders[2])
+    assert "figure_8.png" in serial and "timeseries/sensor_noise/blf.csv" in serial
+    assert list(parallel) == list(serial)
+    assert [name for name in serial if serial[name] != parallel[name]] == []
+
+
+def _broken_figure():
+    raise RuntimeError("the figure could not be drawn")
+
+
+def test_a_figure_failing_in_a_worker_fails_the_stage(tmp_path, tiny_cfg, monkeypatch):
+    from dualarm_cli.io import open_run
+    from dualarm_cli.pipeline import control_outputs
+    from dualarm_cli.pipeline.control import compute_control
+
+    quiet = tiny_cfg.robustness.model_copy(update={"enabled": False})
+    res = compute_control(tiny_cfg.model_copy(update={"robustness": quiet}))
+    tasks = [control_outputs.FigureTask("figure_broken", _broken_figure, ())]
+    monkeypatch.setattr(control_outputs, "figure_tasks", lambda res: tasks * 2)
+    with (
+        pytest.raises(RuntimeError, match="could not be drawn"),
+        open_run(tmp_path / "out", "control", tiny_cfg, 0) as run_dir,
+    ):
+        control_outputs.write_outputs(run_dir, res, jobs=2)
+    assert not (tmp_path / "out").exists()

@@ -3,7 +3,9 @@
 Runs every configured controller variant on the same MuJoCo scene tracking ``θd = sin t``
 with the §6 bounds, then the robustness cases (external disturbance, unknown payloads,
 sensor noise) for the listed runs, and writes Figure 8, the tracking and robustness
-tables, the sampled-loop stability scan, the gravity check, the time series and a summary.
+tables, the sampled-loop stability scan, the gravity check, the time series and a summary
+(:mod:`.control_outputs`). The runs are independent and may run in worker processes
+(:func:`run_cases`, :mod:`dualarm_cli.sim.pool`) with the same results.
 A run that blows up is recorded with its partial log; if it was a ``required`` nominal
 run, the stage then fails with :class:`~dualarm_cli.errors.SimulationError` (exit 2) after
 writing everything, so the log survives beside the figures.
@@ -21,13 +23,12 @@ from dualarm_cli.config.base import load_config
 from dualarm_cli.config.control import ControlStageConfig, RunConfig
 from dualarm_cli.control import JointController, PDGains, sinusoid_reference
 from dualarm_cli.control.blf_pd import barrier_rate
-from dualarm_cli.control.metrics import errors, tracking_metrics
+from dualarm_cli.control.metrics import tracking_metrics
 from dualarm_cli.errors import SimulationError
-from dualarm_cli.io import TIMING_KEYS, markdown_table, open_run
-from dualarm_cli.pipeline import control_tables as tables
+from dualarm_cli.io import open_run
 from dualarm_cli.pipeline import controllers
+from dualarm_cli.pipeline.control_outputs import write_outputs
 from dualarm_cli.pipeline.control_types import Case, ControlResult, ControlSetup, RunOutcome
-from dualarm_cli.pipeline.outcome import label_stopped
 from dualarm_cli.report.progress import progress_bar
 from dualarm_cli.robot.model import NQ, Arm, resolve_model_file
 from dualarm_cli.sim import (
@@ -42,6 +43,7 @@ from dualarm_cli.sim import (
     set_armature,
     simulate,
 )
+from dualarm_cli.sim.pool import default_jobs, map_shared
 
 __all__ = [
     "Case",
@@ -52,6 +54,7 @@ __all__ = [
     "compute_control",
     "prepare",
     "run_case",
+    "run_cases",
     "run_from_cli",
     "write_outputs",
 ]
@@ -184,15 +187,46 @@ def cached_run_case(
     setup: ControlSetup, run: RunConfig, case: Case, cache: ResultCache | None
 ) -> RunOutcome:
     """:func:`run_case`, loaded from the cache when done before and stored when new."""
-    if cache is None or not cache.enabled:
-        return run_case(setup, run, case)
-    key = run_key(setup.cfg, run, case)
-    hit = cache.load(key, RunOutcome)
-    if hit is not None:
-        return hit._replace(run=run.name)
-    out = run_case(setup, run, case)
-    cache.store(key, out)
-    return out
+    return run_cases(setup, [(run, case)], cache)[0]
+
+
+def _run_item(setup: ControlSetup, item: tuple[RunConfig, Case]) -> RunOutcome:
+    """One (run, case) item of :func:`run_cases` (module level: workers receive it)."""
+    return run_case(setup, *item)
+
+
+def run_cases(
+    setup: ControlSetup,
+    items: list[tuple[RunConfig, Case]],
+    cache: ResultCache | None = None,
+    jobs: int = 1,
+    progress=None,
+) -> list[RunOutcome]:
+    """Every (run, case) simulated, in ``jobs`` processes; outcomes in item order.
+
+    Each item done before with the same config is loaded from ``cache``, and each new one
+    is stored as soon as it finishes. The runs are independent (each builds its own scene
+    and controller from ``setup``), so the outcomes do not depend on ``jobs``.
+    """
+    advance = progress or (lambda: None)
+    use_cache = cache is not None and cache.enabled
+    keys = [run_key(setup.cfg, run, case) for run, case in items] if use_cache else []
+    out: list[RunOutcome | None] = [None] * len(items)
+    for i, key in enumerate(keys):
+        hit = cache.load(key, RunOutcome)
+        if hit is not None:
+            out[i] = hit._replace(run=items[i][0].name)
+            advance()
+    todo = [i for i, o in enumerate(out) if o is None]
+
+    def finished(j: int, outcome: RunOutcome) -> None:
+        out[todo[j]] = outcome
+        if use_cache:
+            cache.store(keys[todo[j]], outcome)
+        advance()
+
+    map_shared(_run_item, setup, [items[i] for i in todo], jobs, finished)
+    return out  # type: ignore[return-value]
 
 
 def warn_meaningless(cfg: ControlStageConfig) -> list[str]:
@@ -211,12 +245,13 @@ def warn_meaningless(cfg: ControlStageConfig) -> list[str]:
 
 
 def compute_control(
-    cfg: ControlStageConfig, progress=None, cache: ResultCache | None = None
+    cfg: ControlStageConfig, progress=None, cache: ResultCache | None = None, jobs: int = 1
 ) -> ControlResult:
     """Every nominal run, then every robustness case of the listed runs (no output files).
 
     With a ``cache``, each simulation done before with the same config is loaded, and each
-    new one is stored as soon as it finishes (issue 6 item 5).
+    new one is stored as soon as it finishes (issue 6 item 5). ``jobs``: worker processes
+    for the simulations (:func:`run_cases`); the result does not depend on it.
     """
     controllers.resolve_controllers(cfg.runs)  # a bad plug-in fails before any work
     warn_meaningless(cfg)
@@ -224,19 +259,15 @@ def compute_control(
     for run in cfg.runs:  # plug-ins are probed (torque shape) before any simulation
         if not run.is_builtin:
             build_controller(setup, run)
-    advance = progress or (lambda: None)
-    nominal = {}
-    for run in cfg.runs:
-        nominal[run.name] = cached_run_case(setup, run, Case("nominal"), cache)
-        advance()
-    robust = []
+    items = [(run, Case("nominal")) for run in cfg.runs]
     if cfg.robustness.enabled:
         by_name = {r.name: r for r in cfg.runs}
-        for case in robustness_cases(cfg):
-            for name in cfg.robustness.runs:
-                robust.append(cached_run_case(setup, by_name[name], case, cache))
-                advance()
-    return ControlResult(setup, nominal, robust)
+        items += [
+            (by_name[name], case) for case in robustness_cases(cfg) for name in cfg.robustness.runs
+        ]
+    outs = run_cases(setup, items, cache, jobs, progress)
+    nominal = {run.name: o for run, o in zip(cfg.runs, outs, strict=False)}
+    return ControlResult(setup, nominal, outs[len(cfg.runs) :])
 
 
 def n_runs(cfg: ControlStageConfig) -> int:
@@ -244,102 +275,25 @@ def n_runs(cfg: ControlStageConfig) -> int:
     return len(cfg.runs) + extra
 
 
-#: Columns of a stopped run that hold values measured only up to the stop (issue 12 item 4).
-UNTIL_STOP = ("max_abs_e1_rad", "rms_e1_rad", "max_abs_e2_rad_s", "min_barrier_margin_rad")
-
-
-def _write_labelled(run_dir, name: str, df) -> None:
-    """The CSV as measured (with its ``outcome`` column); the markdown names every stop."""
-    run_dir.write_table(name, df, markdown=False)
-    shown = df.drop(columns=[c for c in df.columns if c in TIMING_KEYS])  # timings.csv has them
-    run_dir.write_text(f"{name}.md", markdown_table(label_stopped(shown, UNTIL_STOP), ".4g"))
-
-
-def write_outputs(run_dir, res: ControlResult) -> dict:
-    """Tables, figures, time series and summary into an open run folder."""
-    from dualarm_cli.report import control_figures as figs
-
-    setup, cfg = res.setup, res.setup.cfg
-    labels = {r.name: r.label or r.name for r in cfg.runs}
-    _write_labelled(run_dir, "tracking", tables.tracking_table(res, labels))
-    run_dir.write_table(
-        "tracking_per_joint", tables.per_joint_table(res.nominal.values()), markdown=False
-    )
-    if res.robustness:
-        rows = list(res.nominal[n] for n in cfg.robustness.runs) + res.robustness
-        _write_labelled(run_dir, "robustness", tables.robustness_table(rows))
-    gains = cfg.controllers.blf.to_gains()
-    run_dir.write_table("stability", tables.stability_table(setup, gains), floatfmt=".4g")
-    run_dir.write_table("gravity", tables.gravity_table(setup, gains, res.nominal), floatfmt=".4g")
-    every = cfg.simulation.log_every
-    for out in list(res.nominal.values()) + res.robustness:
-        run_dir.write_table(
-            f"timeseries/{out.case}/{out.run}",
-            tables.timeseries(out, setup.reference, every),
-            markdown=False,
-        )
-
-    for name, out in res.nominal.items():  # a figure of a stopped run names the stop
-        if not out.completed:
-            labels[name] += f" — stopped: {tables.run_outcome(out)}"
-
-    def err(name):
-        out = res.nominal[name]
-        e1, e2 = errors(out.log.q, out.log.dq, setup.reference)
-        return out.log.t, e1, e2
-
-    run_dir.save_figure(
-        "figure_8",
-        figs.figure_8(
-            err(cfg.baseline_run),
-            err(cfg.proposed_run),
-            labels[cfg.baseline_run],
-            labels[cfg.proposed_run],
-        ),
-    )
-    if cfg.model_based_run is not None:
-        run_dir.save_figure(
-            "figure_8_computed_torque",
-            figs.error_pair(err(cfg.model_based_run), labels[cfg.model_based_run], "(e)", "(f)"),
-        )
-    in_fig_8 = {cfg.baseline_run, cfg.proposed_run, cfg.model_based_run}
-    for name, out in res.nominal.items():
-        if name not in in_fig_8 and len(out.log.t) > 1:
-            run_dir.save_figure(
-                f"figure_errors_{name}", figs.error_pair(err(name), labels[name], "", "")
-            )
-    t, e1, _ = err(cfg.proposed_run)
-    run_dir.save_figure(
-        "figure_barrier", figs.barrier_figure(t, e1, setup.bounds, labels[cfg.proposed_run])
-    )
-    blf_runs = [r.name for r in cfg.runs if r.controller == "blf"]
-    run_dir.save_figure(
-        "figure_gravity",
-        figs.gravity_figure({labels[n]: err(n) for n in blf_runs}, setup.reference.t, setup.bounds),
-    )
-    if res.robustness:
-        run_dir.save_figure(
-            "figure_robustness",
-            figs.robustness_figure(
-                tables.robustness_table(
-                    list(res.nominal[n] for n in cfg.robustness.runs) + res.robustness
-                )
-            ),
-        )
-    summary = tables.summary(res, labels)
-    run_dir.write_json("summary.json", summary)
-    return summary
-
-
 def run_from_cli(
-    config_path: Path, overrides: list[str], out: Path, quiet: bool, cache: bool = True
+    config_path: Path,
+    overrides: list[str],
+    out: Path,
+    quiet: bool,
+    cache: bool = True,
+    jobs: int | None = None,
 ) -> dict:
-    """Loads the config, runs every controller, writes ``results/control`` atomically."""
+    """Loads the config, runs every controller, writes ``results/control`` atomically.
+
+    ``jobs``: worker processes for the simulations and the figures; default
+    :func:`~dualarm_cli.sim.pool.default_jobs` (``$DUALARM_SIM_JOBS`` or the cores).
+    """
     cfg = load_config(ControlStageConfig, config_path, overrides)
+    jobs = default_jobs() if jobs is None else jobs
     with progress_bar("control: closed-loop runs", n_runs(cfg), quiet) as advance:
-        res = compute_control(cfg, advance, ResultCache.from_env(cache))
+        res = compute_control(cfg, advance, ResultCache.from_env(cache), jobs)
     with open_run(out, "control", cfg, cfg.seed) as run_dir:
-        summary = write_outputs(run_dir, res)
+        summary = write_outputs(run_dir, res, jobs)
         failed = [
             o
             for name, o in res.nominal.items()

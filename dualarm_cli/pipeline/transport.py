@@ -7,9 +7,11 @@ default, the paper's differential method selectable), between a 4 s hold before 
 hold after (the paper's timeline). Every configured run (controller × box model) is
 simulated on a fresh scene; the stage writes Figure 9 (rendered frames) and an animation,
 Figure 10 (a)–(g), the error/torque/box table with the paper's claims beside ours, the
-claims table, time series and ``summary.json``. Without GL every output but the frames and
-the animation is written and one warning says why. A required run that blows up fails the
-stage (exit 2) after everything is written.
+claims table, time series and ``summary.json`` (:mod:`.transport_outputs`). The runs share
+the reference and may run in worker processes (:mod:`dualarm_cli.sim.pool`) with the same
+results. Without GL every output but the frames and the animation is written and one
+warning says why. A required run that blows up fails the stage (exit 2) after everything
+is written.
 """
 
 from __future__ import annotations
@@ -23,20 +25,25 @@ import pandas as pd
 from dualarm_cli.cache import ResultCache
 from dualarm_cli.config.base import load_config
 from dualarm_cli.config.plan import PlanStageConfig
-from dualarm_cli.config.transport import TransportStageConfig
+from dualarm_cli.config.transport import TransportRunConfig, TransportStageConfig
 from dualarm_cli.control import JointReference
-from dualarm_cli.errors import ConfigError, DualarmError, RenderUnavailableError, SimulationError
+from dualarm_cli.errors import ConfigError, DualarmError, SimulationError
 from dualarm_cli.io import open_run
 from dualarm_cli.pipeline import controllers
-from dualarm_cli.pipeline import transport_tables as tables
 from dualarm_cli.pipeline.master_csv import check_master_csv
+from dualarm_cli.pipeline.transport_outputs import write_outputs
 from dualarm_cli.pipeline.transport_run import build_tasks, run_transport, scene_for
-from dualarm_cli.pipeline.transport_types import MasterTiming, TransportResult, TransportSetup
-from dualarm_cli.pipeline.transport_verdicts import verdicts
+from dualarm_cli.pipeline.transport_types import (
+    MasterTiming,
+    RunOutcome,
+    TransportResult,
+    TransportSetup,
+)
 from dualarm_cli.planning.timeline import dual_reference
 from dualarm_cli.report.progress import progress_bar
 from dualarm_cli.robot.dual import DualArm, build_dual_arm
 from dualarm_cli.sim import SimSettings
+from dualarm_cli.sim.pool import default_jobs, map_shared
 from dualarm_cli.trajectory.fitness import make_fitness
 
 __all__ = [
@@ -208,10 +215,19 @@ def prepare(cfg: TransportStageConfig, cache: ResultCache | None = None) -> Tran
     return TransportSetup(cfg, dual, timing, ref, joint_ref, bounds, settings)
 
 
+def _run_item(setup: TransportSetup, run: TransportRunConfig) -> RunOutcome:
+    """One run of :func:`compute_transport` (module level: workers receive it)."""
+    return run_transport(setup, run)
+
+
 def compute_transport(
-    cfg: TransportStageConfig, progress=None, cache: ResultCache | None = None
+    cfg: TransportStageConfig, progress=None, cache: ResultCache | None = None, jobs: int = 1
 ) -> TransportResult:
-    """The reference, then every run (no I/O); ``cache`` serves on-the-spot optimization."""
+    """The reference, then every run (no I/O); ``cache`` serves on-the-spot optimization.
+
+    ``jobs``: worker processes for the runs, which share the reference and are
+    independent (each on its own scene), so the result does not depend on it.
+    """
     advance = progress or (lambda: None)
     controllers.resolve_controllers(cfg.runs)  # a bad plug-in fails before the reference
     setup = prepare(cfg, cache)
@@ -221,117 +237,29 @@ def compute_transport(
         for run in plugins:
             build_tasks(setup, run, scene)
     advance()
-    outcomes = {}
-    for run in cfg.runs:
-        outcomes[run.name] = run_transport(setup, run)
-        advance()
-    return TransportResult(setup, outcomes)
-
-
-def render_outputs(run_dir, res: TransportResult) -> str:
-    """Figure 9 and the animation; returns ``"ok"`` or why they were not written."""
-    from dualarm_cli.report.transport_figures import figure_9
-    from dualarm_cli.sim.render import render_states, write_animation
-
-    cfg = res.setup.cfg
-    r = cfg.render
-    if not r.enabled:
-        return "disabled"
-    out = res.outcomes[cfg.render_run]
-    ref = res.setup.reference
-    model = scene_for(cfg, ref.q_left[0], ref.q_right[0]).model
-    states = out.states
-    cam = r.camera
-    view = dict(
-        lookat=cam.lookat_m,
-        distance=cam.distance_m,
-        azimuth=cam.azimuth_deg,
-        elevation=cam.elevation_deg,
-    )
-
-    def nearest(times):
-        return [int(np.argmin(np.abs(states.t - t))) for t in times]
-
-    t_end = float(states.t[-1])
-    strip_t = np.linspace(ref.motion_start_s, min(ref.motion_end_s, t_end), r.strip_frames)
-    try:
-        idx = nearest(strip_t)
-        frames = render_states(model, states.qpos[idx], r.strip_width, r.strip_height, **view)
-        run_dir.save_figure(
-            "figure_9", figure_9(frames, states.t[idx], out.run.label or out.run.name)
-        )
-        if r.animation:
-            step = r.gif_speedup / r.gif_fps
-            idx = nearest(np.arange(0.0, t_end + 1e-9, step))
-            gif = render_states(model, states.qpos[idx], r.gif_width, r.gif_height, **view)
-            write_animation(run_dir.path("transport.gif"), gif, r.gif_fps)
-    except RenderUnavailableError as exc:
-        return str(exc)
-    return "ok"
-
-
-def write_outputs(run_dir, res: TransportResult) -> dict:
-    """Tables, figures, frames, time series and summary into an open run folder."""
-    from dualarm_cli.report import transport_figures as figs
-
-    setup, cfg = res.setup, res.setup.cfg
-    labels = {r.name: r.label or r.name for r in cfg.runs}
-    table = tables.transport_table(setup, res.outcomes, labels)
-    run_dir.write_table("transport", table, markdown=False)
-    run_dir.write_text("transport.md", tables.transport_markdown(table))
-    run_dir.write_table("claims", tables.claims_table(setup, res.outcomes), floatfmt=".4g")
-    for name, out in res.outcomes.items():
-        every = cfg.simulation.log_every
-        run_dir.write_table(
-            f"timeseries/{name}", tables.timeseries(setup, out, every), markdown=False
-        )
-        run_dir.write_table(f"timeseries/{name}_box", tables.box_series(out), markdown=False)
-    for name, out in res.outcomes.items():  # a figure of a stopped run names the stop
-        if not out.completed:
-            labels[name] += f" — stopped: {tables.run_outcome(out)}"
-    ref = setup.reference
-    motion = (ref.motion_start_s, ref.motion_end_s)
-    twins = [
-        (n, f)
-        for n, f in ((cfg.proposed_run, "figure_10"), (cfg.baseline_run, "figure_10_pd"))
-        if n is not None
-    ]
-    errs = {n: tables.arm_errors(setup, res.outcomes[n]) for n, _ in twins}
-    ylims = figs.shared_limits(*errs.values())  # a run and its PD twin on the same scales
-    load = (cfg.box.load_ramp_start_s, cfg.box.load_ramp_start_s + cfg.box.load_ramp_s)
-    for name, fig_name in twins:
-        out = res.outcomes[name]
-        release = figs.support_release_s(out.trace)
-        run_dir.save_figure(
-            fig_name,
-            figs.figure_10(out.t, errs[name], labels[name], motion, ylims, load, release),
-        )
-    shown = [n for n in (cfg.proposed_run, cfg.baseline_run) if n is not None]
-    paths = {labels[n]: tables.flange_paths(setup, res.outcomes[n]) for n in shown}
-    run_dir.save_figure("figure_10g", figs.figure_10g(paths, motion))
-    run_dir.save_figure(
-        "figure_load_transfer",
-        figs.load_transfer_figure({labels[n]: res.outcomes[n].trace for n in shown}, motion),
-    )
-    rendering = render_outputs(run_dir, res)
-    if rendering not in ("ok", "disabled"):
-        log.warning("Figure 9 and transport.gif not written: %s", rendering)
-    summary = tables.summary(setup, res.outcomes, labels, rendering)
-    summary.update(verdicts(setup, res.outcomes))
-    run_dir.write_json("summary.json", summary)
-    return summary
+    runs = list(cfg.runs)
+    outs = map_shared(_run_item, setup, runs, jobs, lambda i, out: advance())
+    return TransportResult(setup, {run.name: out for run, out in zip(runs, outs, strict=True)})
 
 
 def run_from_cli(
-    config_path: Path, overrides: list[str], out: Path, quiet: bool, cache: bool = True
+    config_path: Path,
+    overrides: list[str],
+    out: Path,
+    quiet: bool,
+    cache: bool = True,
+    jobs: int | None = None,
 ) -> dict:
     """Loads the config, runs the lift, writes ``out`` atomically (``cache=False``: trials
-    optimized on the spot are neither reused nor stored)."""
+    optimized on the spot are neither reused nor stored). ``jobs``: worker processes for
+    the runs, the frames and the figures; default
+    :func:`~dualarm_cli.sim.pool.default_jobs` (``$DUALARM_SIM_JOBS`` or the cores)."""
     cfg = load_config(TransportStageConfig, config_path, overrides)
+    jobs = default_jobs() if jobs is None else jobs
     with progress_bar("transport: reference and runs", len(cfg.runs) + 1, quiet) as advance:
-        res = compute_transport(cfg, advance, ResultCache.from_env(cache))
+        res = compute_transport(cfg, advance, ResultCache.from_env(cache), jobs)
     with open_run(out, "transport", cfg, cfg.seed) as run_dir:
-        summary = write_outputs(run_dir, res)
+        summary = write_outputs(run_dir, res, jobs)
         failed = [o for o in res.outcomes.values() if o.run.required and not o.completed]
         if failed:
             first = failed[0]
