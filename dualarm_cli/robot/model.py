@@ -8,6 +8,8 @@ thin, shape-checked wrappers returning numpy arrays in world or flange (``LOCAL`
 
 from __future__ import annotations
 
+import functools
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -101,6 +103,13 @@ def se3(T: np.ndarray) -> pin.SE3:
     return pin.SE3(T[:3, :3].copy(), T[:3, 3].copy())
 
 
+def vector_norm(v: np.ndarray) -> float:
+    """``‖v‖`` of a float vector exactly as ``np.linalg.norm`` computes it, ``sqrt(v · v)``
+    (the same dot product, a correctly rounded square root), without its argument
+    handling: IK and the replay of a lift call it at every iteration or recorded state."""
+    return math.sqrt(v.dot(v))
+
+
 def translation(xyz) -> np.ndarray:
     T = np.eye(4)
     T[:3, 3] = xyz
@@ -130,6 +139,11 @@ class Arm:
         self.flange_id = self.model.getFrameId(FLANGE)
         self.T_world_base = np.eye(4) if T_world_base is None else np.asarray(T_world_base, float)
         self.limits = read_limits(self.model_file)
+
+    @functools.cached_property
+    def T_base_world(self) -> np.ndarray:
+        """``T_world_base⁻¹`` (4, 4), inverted once (IK maps every target through it)."""
+        return np.linalg.inv(self.T_world_base)
 
     def fk(self, q: np.ndarray) -> np.ndarray:
         """Flange pose ``T_world_flange`` (4, 4) at joints ``q`` [rad] (7,)."""
