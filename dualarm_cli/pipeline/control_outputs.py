@@ -11,8 +11,9 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any, NamedTuple
 
+from dualarm_cli import io
 from dualarm_cli.control.metrics import errors
-from dualarm_cli.io import TIMING_KEYS, markdown_table, save_figure_files
+from dualarm_cli.io import TIMING_KEYS, markdown_table
 from dualarm_cli.pipeline import control_tables as tables
 from dualarm_cli.pipeline.control_types import ControlResult
 from dualarm_cli.pipeline.outcome import label_stopped
@@ -31,9 +32,11 @@ class FigureTask(NamedTuple):
 
 
 def draw_figure(_shared: Any, item: tuple[FigureTask, tuple]) -> None:
-    """Builds one figure and saves it to its ``(png, pdf)`` paths (runs in a worker)."""
+    """Builds one figure and saves it to its ``(png, pdf)`` paths (runs in a worker;
+    :func:`dualarm_cli.io.save_figure_files` is looked up at the call, so that a test
+    can replace it)."""
     task, paths = item
-    save_figure_files(task.build(*task.args), *paths)
+    io.save_figure_files(task.build(*task.args), *paths)
 
 
 def _write_labelled(run_dir, name: str, df) -> None:

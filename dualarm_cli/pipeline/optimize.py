@@ -334,9 +334,17 @@ def n_tasks(cfg: OptimizeStageConfig) -> int:
     return len(build_tasks(cfg, np.zeros((3, 7))))
 
 
+def _one_figure_7(t, left, right, vmax, amax, letter):
+    from dualarm_cli.report.optimize_figures import figure_7
+
+    return figure_7(t, left, right, vmax, amax, letter)[0]
+
+
 def write_outputs(run, res: OptimizeResult) -> None:
     """Tables, Figures 5/6 and 7(a)–(c), the best intervals and the summary."""
-    from dualarm_cli.report.optimize_figures import figure_7, figure_fitness
+    from dualarm_cli.pipeline.control_outputs import FigureTask, draw_figure
+    from dualarm_cli.report.optimize_figures import figure_fitness
+    from dualarm_cli.sim.pool import default_jobs, map_shared
 
     cfg, table, best, motion = res.cfg, res.table, res.best, res.motion
     ga = [o for o in res.outcomes if o.label not in REFERENCES.values()]
@@ -349,20 +357,21 @@ def write_outputs(run, res: OptimizeResult) -> None:
     if len(hist):
         multi = hist.groupby(["run", "test"]).size().groupby("run").max() > 1
         hist = hist[hist["run"].isin(multi[multi].index)]  # runs that report a history
-    run.save_figure(
-        name,
-        figure_fitness(
-            hist,
-            name.replace("_", " ").capitalize() + ": fitness per generation",
-            {label: paper.TABLES[label] for label in hist.get("run", []) if label in paper.TABLES},
-        ),
-    )
+    title = name.replace("_", " ").capitalize() + ": fitness per generation"
+    paper_rows = {r: paper.TABLES[r] for r in hist.get("run", []) if r in paper.TABLES}
     t = cfg.trajectory
-    figs = figure_7(
-        motion[0], motion[1], motion[2], t.max_velocity_rad_s, t.max_acceleration_rad_s2
-    )
-    for letter, fig in zip("abc", figs, strict=True):
-        run.save_figure(f"figure_7{letter}", fig)
+    limits = (t.max_velocity_rad_s, t.max_acceleration_rad_s2)
+    tasks = [(FigureTask(name, figure_fitness, (hist, title, paper_rows)), run.figure_paths(name))]
+    tasks += [
+        (
+            FigureTask(f"figure_7{k}", _one_figure_7, (*motion, *limits, k)),
+            run.figure_paths(f"figure_7{k}"),
+        )
+        for k in "abc"
+    ]
+    # each figure is a function of its arrays alone: drawn in worker processes (text
+    # layout and rendering are most of this stage's time once the trials are cached)
+    map_shared(draw_figure, None, tasks, default_jobs())
     run.write_table(
         "best_intervals",
         pd.DataFrame(

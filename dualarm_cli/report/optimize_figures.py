@@ -64,6 +64,7 @@ def figure_7(
     right: tuple[np.ndarray, ...],
     vmax: float,
     amax: float,
+    letters: str = "abc",
 ) -> list:
     """Figure 7(a)–(c): joint angles, velocities and accelerations of both arms.
 
@@ -71,9 +72,10 @@ def figure_7(
         t: Time [s], (T,).
         left, right: (q, dq, ddq) of each arm, (T, 7) each [rad, rad/s, rad/s²].
         vmax, amax: The master's limits, drawn as dashed lines on (b) and (c).
+        letters: Which of the figures to build.
 
     Returns:
-        Three figures, (a), (b), (c).
+        The figures named by ``letters``, in that order.
     """
     names = [
         ("a", "joint angle [rad]", None),
@@ -82,6 +84,8 @@ def figure_7(
     ]
     figs = []
     for k, (letter, ylabel, limit) in enumerate(names):
+        if letter not in letters:
+            continue
         fig, axes = plt.subplots(1, 2, figsize=(10, 3.6), sharey=limit is not None)
         for ax, arm, data in ((axes[0], "left (master)", left), (axes[1], "right (slave)", right)):
             for j in range(data[k].shape[1]):
