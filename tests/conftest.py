@@ -1,4 +1,4 @@
-"""Shared fixtures: the arm models are loaded once per session."""
+"""Shared fixtures: the arm models are loaded once per session; figures drafted on request."""
 
 from __future__ import annotations
 
@@ -6,6 +6,7 @@ import os
 
 import numpy as np
 import pytest
+from figure_support import drafting_figures
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 # No test reuses another's results: the result cache is off unless a test points it somewhere.
@@ -30,3 +31,13 @@ def dual():
 @pytest.fixture
 def rng():
     return np.random.default_rng(12345)
+
+
+@pytest.fixture
+def draft_figures():
+    """The test's stage runs build their figures but do not draw them (figure_support.py).
+
+    Only for tests that check no figure's pixels; the file names are still written.
+    """
+    with drafting_figures():
+        yield

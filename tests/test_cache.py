@@ -1,7 +1,9 @@
 """Issue 6 item 5: finished trials and simulations are kept; interrupted runs resume.
 
 The interrupted runs replace the trial function by one that counts its calls and raises
-``KeyboardInterrupt`` (Ctrl-C) or kills its worker process on a chosen call.
+``KeyboardInterrupt`` (Ctrl-C) or kills its worker process on a chosen call. The stage runs
+here are checked by their trial counts and CSV tables, so they draft their figures
+(tests/figure_support.py).
 """
 
 from __future__ import annotations
@@ -180,7 +182,7 @@ def counted(monkeypatch):
 
 
 def test_an_interrupted_run_leaves_no_table_and_resumes_where_it_stopped(
-    tmp_path, monkeypatch, counted
+    tmp_path, monkeypatch, counted, draft_figures
 ):
     cache_dir = tmp_path / "cache"
     monkeypatch.setenv("DUALARM_CACHE", str(cache_dir))
@@ -205,7 +207,9 @@ def test_an_interrupted_run_leaves_no_table_and_resumes_where_it_stopped(
     assert differences(tmp_path / "run", tmp_path / "fresh") == []
 
 
-def test_a_killed_worker_is_one_line_and_the_rerun_resumes(tmp_path, monkeypatch, counted):
+def test_a_killed_worker_is_one_line_and_the_rerun_resumes(
+    tmp_path, monkeypatch, counted, draft_figures
+):
     monkeypatch.setenv("DUALARM_CACHE", str(tmp_path / "cache"))
     counting = executor.run_trial
 
@@ -229,7 +233,7 @@ def test_a_killed_worker_is_one_line_and_the_rerun_resumes(tmp_path, monkeypatch
     assert len(ResultCache(tmp_path / "cache").entries("optimize.trial")) == TRIALS
 
 
-def test_corrupt_entries_are_ignored_and_recomputed(tmp_path, monkeypatch, counted):
+def test_corrupt_entries_are_ignored_and_recomputed(tmp_path, monkeypatch, counted, draft_figures):
     cache_dir = tmp_path / "cache"
     monkeypatch.setenv("DUALARM_CACHE", str(cache_dir))
     args = [*OPTIMIZE, "--jobs", "1", "--out"]

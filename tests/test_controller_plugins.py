@@ -103,7 +103,9 @@ def test_a_bad_controller_string_is_one_line_and_exit_2_before_any_simulation(
     assert not (tmp_path / "out").exists()
 
 
-def test_a_good_plugin_runs_in_the_control_stage(tmp_path):
+def test_a_good_plugin_runs_in_the_control_stage(tmp_path, draft_figures):
+    """The plugin's run gets its table row and its error figure (drafted: the stage must
+    save one for it; its pixels are the control stage's figure test's)."""
     runs = (
         "runs=[{name: blf, controller: blf}, {name: pd, controller: pd}, "
         '{name: hold, controller: "plugin_support:zero_torque", required: false}]'

@@ -4,7 +4,8 @@ Each stage runs twice through the CLI, the optimize stage with ``--jobs 1`` and
 ``--jobs 2``; every CSV of the two run folders is compared cell by cell as text, after
 dropping the wall-time columns (:func:`dualarm_cli.config.tolerances.is_timing_column`).
 The last tests check that this comparison does catch a jobs-dependent seed and a
-one-digit change.
+one-digit change. Only CSV tables are compared, so the runs draft their figures
+(tests/figure_support.py); test_trust compares a re-run's drawn figures byte for byte.
 """
 
 from __future__ import annotations
@@ -13,6 +14,7 @@ import csv
 from pathlib import Path
 
 import pytest
+from figure_support import drafting_figures
 from table_support import differences, tables
 from typer.testing import CliRunner
 
@@ -62,7 +64,7 @@ def invoke(stage: str, config: str, out: Path, *extra: str):
     return res
 
 
-def test_optimize_tables_do_not_depend_on_jobs(tmp_path):
+def test_optimize_tables_do_not_depend_on_jobs(tmp_path, draft_figures):
     invoke("optimize", "table1.yaml", tmp_path / "j1", *SMALL_OPTIMIZE, "--jobs", "1")
     invoke("optimize", "table1.yaml", tmp_path / "j2", *SMALL_OPTIMIZE, "--jobs", "2")
     a, b = tmp_path / "j1" / "table1", tmp_path / "j2" / "table1"
@@ -73,7 +75,7 @@ def test_optimize_tables_do_not_depend_on_jobs(tmp_path):
     assert "time_s" not in trials[0] and "best_fitness" in trials[0]
 
 
-def test_plan_tables_repeat_byte_for_byte(tmp_path):
+def test_plan_tables_repeat_byte_for_byte(tmp_path, draft_figures):
     invoke("plan", "plan.yaml", tmp_path / "a", "--quiet")
     invoke("plan", "plan.yaml", tmp_path / "b", "--quiet")
     assert {"waypoints.csv", "motion.csv", "differential_vs_exact.csv"} <= set(
@@ -82,7 +84,7 @@ def test_plan_tables_repeat_byte_for_byte(tmp_path):
     assert differences(tmp_path / "a", tmp_path / "b") == []
 
 
-def test_control_tables_repeat_byte_for_byte(tmp_path):
+def test_control_tables_repeat_byte_for_byte(tmp_path, draft_figures):
     short = [
         "--set",
         "simulation.duration_s=0.2",
@@ -103,7 +105,7 @@ def test_control_tables_repeat_byte_for_byte(tmp_path):
     assert differences(tmp_path / "a", tmp_path / "b") == []
 
 
-def test_the_check_catches_seeds_that_depend_on_jobs(tmp_path, monkeypatch):
+def test_the_check_catches_seeds_that_depend_on_jobs(tmp_path, monkeypatch, draft_figures):
     real = optimize_stage.trial_seeds
     jobs_of_run = {}
 
@@ -121,7 +123,8 @@ def test_the_check_catches_seeds_that_depend_on_jobs(tmp_path, monkeypatch):
 @pytest.fixture(scope="module")
 def tiny_run(tmp_path_factory) -> Path:
     out = tmp_path_factory.mktemp("tiny")
-    invoke("optimize", "optimize.yaml", out, *TINY_ESGA, "--jobs", "1")
+    with drafting_figures():
+        invoke("optimize", "optimize.yaml", out, *TINY_ESGA, "--jobs", "1")
     return out / "optimize"
 
 

@@ -26,7 +26,9 @@ def at_root(monkeypatch):
     monkeypatch.chdir(ROOT)
 
 
-def test_c_my_controller_is_in_the_control_tables_and_figures(tmp_path, at_root):
+def test_c_my_controller_is_in_the_control_tables_and_figures(tmp_path, at_root, draft_figures):
+    """The plug-in's rows, and its error figure saved (drafted: built from its run, not
+    drawn; the control stage's figure test draws them)."""
     out = tmp_path / "control"
     res = runner.invoke(
         app,
@@ -71,7 +73,10 @@ def _example(name):
 
 
 @pytest.mark.slow
-def test_d_my_master_trajectory_runs_the_lift_with_a_plugged_in_controller(tmp_path, at_root):
+def test_d_my_master_trajectory_runs_the_lift_with_a_plugged_in_controller(
+    tmp_path, at_root, draft_figures
+):
+    """Checked by the summary and the table; the figures are drafted (figure_support.py)."""
     csv = tmp_path / "master.csv"
     _example("master_trajectory").write_master_csv(csv, duration_s=4.5)
     out = tmp_path / "transport"

@@ -37,7 +37,9 @@ def test_example_b_uses_only_the_public_api():
     assert imports == ["from dualarm_cli import SearchResult"]
 
 
-def test_example_b_lands_in_table_1_figure_5_and_the_report(tmp_path, monkeypatch):
+def test_example_b_lands_in_table_1_figure_5_and_the_report(tmp_path, monkeypatch, draft_figures):
+    """DE's row, its history (Figure 5's curve) and Figure 5 saved, drafted: built from that
+    history, not drawn (test_table1_outputs draws Figure 5); REPORT.md names DE."""
     monkeypatch.chdir(ROOT)  # examples.de_plugin is found from the project folder
     res = runner.invoke(
         app,

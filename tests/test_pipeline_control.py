@@ -128,7 +128,9 @@ def test_proposed_beats_the_tuned_pd_under_disturbance(short_run):
     assert _max_e1(out, "disturbance", "blf") < _max_e1(out, "disturbance", "pd")
 
 
-def test_a_required_run_that_blows_up_exits_2_and_keeps_its_log(tmp_path):
+def test_a_required_run_that_blows_up_exits_2_and_keeps_its_log(tmp_path, draft_figures):
+    """The failed folder keeps the partial logs, the tables and Figure 8: the stage builds it
+    from the partial runs and saves it (drafted here; the short run's test draws it)."""
     out = tmp_path / "control"
     # θd = 2.1 sin t passes joint 2's ±2.094 rad range at t ≈ 1.49 s: every run reaches it.
     res = _invoke(

@@ -115,7 +115,8 @@ def test_every_trial_is_feasible(table1):
     assert (trials["velocity_penalty"] == 0).all() and (trials["acceleration_penalty"] == 0).all()
 
 
-def test_scheme_flag_and_jobs_independence(tmp_path):
+def test_scheme_flag_and_jobs_independence(tmp_path, draft_figures):
+    """trials.csv compared; the figures are drafted (test_table1_outputs draws them)."""
     a = invoke(
         "optimize.yaml",
         tmp_path / "a",
@@ -151,7 +152,7 @@ def test_scheme_flag_and_jobs_independence(tmp_path):
     assert np.array_equal(ta["best_fitness"], tb["best_fitness"])
 
 
-def test_algorithm_flag_gradient(tmp_path):
+def test_algorithm_flag_gradient(tmp_path, draft_figures):
     res = invoke(
         "optimize.yaml",
         tmp_path,

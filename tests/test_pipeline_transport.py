@@ -188,7 +188,9 @@ def test_without_gl_everything_but_the_frames_is_written_with_one_warning(tmp_pa
     assert summary["runs"]["blf"]["box_height_change_m"] == pytest.approx(0.3, abs=0.005)
 
 
-def test_a_required_run_that_blows_up_exits_2_and_keeps_its_log(tmp_path):
+def test_a_required_run_that_blows_up_exits_2_and_keeps_its_log(tmp_path, draft_figures):
+    """The failed folder keeps the partial log, the table and Figure 10, built from the
+    partial run and saved (drafted here; the short lift's test draws it)."""
     out = tmp_path / "transport"
     # Bounds k_a = k_b = 1 mrad around θd: the proposed law's error leaves them in the lift.
     res = _invoke(

@@ -33,7 +33,9 @@ def _kill_during_publishing(out: Path) -> None:
     assert res.returncode == -signal.SIGKILL
 
 
-def test_a_run_killed_while_publishing_leaves_a_folder_the_next_run_removes(tmp_path):
+def test_a_run_killed_while_publishing_leaves_a_folder_the_next_run_removes(
+    tmp_path, draft_figures
+):
     out = tmp_path / "plan"
     for _ in range(3):
         _kill_during_publishing(out)

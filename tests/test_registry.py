@@ -79,7 +79,9 @@ def test_plugins_returning_the_wrong_thing(tmp_path, spec, message):
     assert "Traceback" not in res.output
 
 
-def test_a_good_plugin_gets_a_table_row_and_a_curve(tmp_path):
+def test_a_good_plugin_gets_a_table_row_and_a_curve(tmp_path, draft_figures):
+    """Its rows in trials.csv and history.csv, the curve's data, and figure_fitness saved
+    (drafted: built from that history, not drawn; test_table1_outputs draws it)."""
     res = runner.invoke(
         app,
         [*TINY, "--algorithm", "plugins_bad:good", "--trials", "2", "--out", str(tmp_path)],

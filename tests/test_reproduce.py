@@ -63,7 +63,8 @@ def workspace(tmp_path):
     return tmp_path
 
 
-def test_runs_the_steps_in_order_and_writes_the_report(workspace):
+def test_runs_the_steps_in_order_and_writes_the_report(workspace, draft_figures):
+    """Tables and REPORT.md text are checked; the steps draft their figures."""
     results = workspace / "results"
     res = runner.invoke(
         app,
@@ -90,7 +91,7 @@ def test_runs_the_steps_in_order_and_writes_the_report(workspace):
     assert "Not run." in report  # control and transport were not asked for
 
 
-def test_a_bad_step_stops_with_one_line_and_keeps_finished_steps(workspace):
+def test_a_bad_step_stops_with_one_line_and_keeps_finished_steps(workspace, draft_figures):
     results = workspace / "results"
     res = runner.invoke(
         app,

@@ -57,7 +57,10 @@ def cluster():
         yield c
 
 
-def test_a_sweep_on_a_local_dask_cluster_equals_the_local_process_result(tmp_path, cluster):
+def test_a_sweep_on_a_local_dask_cluster_equals_the_local_process_result(
+    tmp_path, cluster, draft_figures
+):
+    """Tables compared; the sweep figure is saved but drafted (figure_support.py)."""
     config = sweep_file(tmp_path)
     local = run_sweep(config, tmp_path / "local", "--jobs", "2")
     dask = run_sweep(config, tmp_path / "dask", "--scheduler", cluster.scheduler_address)
@@ -74,7 +77,7 @@ def test_a_sweep_on_a_local_dask_cluster_equals_the_local_process_result(tmp_pat
         assert (tmp_path / "dask" / name).is_file(), name
 
 
-def test_a_grid_point_is_the_same_trial_as_dualarm_optimize(tmp_path):
+def test_a_grid_point_is_the_same_trial_as_dualarm_optimize(tmp_path, draft_figures):
     sweep = run_sweep(
         sweep_file(tmp_path, "    optimizer.scheme: [3]\n"),
         tmp_path / "s",

@@ -29,7 +29,10 @@ def _ci_fastest_overrides() -> list[str]:
 
 
 @pytest.mark.slow
-def test_the_fastest_lift_is_shorter_than_the_papers_and_the_verdict_is_boolean(tmp_path):
+def test_the_fastest_lift_is_shorter_than_the_papers_and_the_verdict_is_boolean(
+    tmp_path, draft_figures
+):
+    """Checked by the summary alone; the figures are drafted (figure_support.py)."""
     out = tmp_path / "transport_fastest"
     sets = [
         *_ci_fastest_overrides(),

@@ -1,5 +1,6 @@
 """Runs a reader can trust: provenance and exploratory marks, verdicts that agree everywhere,
-re-runs that change nothing but timing files."""
+re-runs that change nothing but timing files. The tests that read only tables and REPORT.md
+text draft their figures (tests/figure_support.py); the re-run test draws them."""
 
 from __future__ import annotations
 
@@ -43,7 +44,7 @@ def _files(folder: Path) -> dict[str, bytes]:
     }
 
 
-def test_a_run_with_an_override_is_marked_exploratory_in_the_report(tmp_path):
+def test_a_run_with_an_override_is_marked_exploratory_in_the_report(tmp_path, draft_figures):
     res = runner.invoke(
         app, ["plan", "--quiet", "--set", "planner.n_steps=20", "--out", str(tmp_path / "plan")]
     )
@@ -57,7 +58,7 @@ def test_a_run_with_an_override_is_marked_exploratory_in_the_report(tmp_path):
     assert re.search(r"revision `[0-9a-f]{40}|revision `unknown", section)
 
 
-def test_the_full_profile_run_is_not_exploratory(tmp_path):
+def test_the_full_profile_run_is_not_exploratory(tmp_path, draft_figures):
     res = runner.invoke(app, ["plan", "--quiet", "--out", str(tmp_path / "plan")])
     assert res.exit_code == 0, res.output
     runner.invoke(app, ["report", "--results", str(tmp_path), "--quiet"])
@@ -65,7 +66,7 @@ def test_the_full_profile_run_is_not_exploratory(tmp_path):
     assert "*Source:*" in section and "Exploratory" not in section
 
 
-def test_verdicts_console_and_report_agree(tmp_path):
+def test_verdicts_console_and_report_agree(tmp_path, draft_figures):
     out = tmp_path / "optimize" / "table1"
     res = runner.invoke(app, [*TINY_TABLE1, "--out", str(out)])
     assert res.exit_code == 0, res.output
