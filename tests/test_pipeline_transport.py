@@ -1,4 +1,8 @@
-"""`dualarm transport` end to end through typer's runner (paper §6, issue 5 "done when")."""
+"""`dualarm transport` end to end (paper §6, issue 5 "done when").
+
+The short lift of both required laws runs once, in a fresh interpreter
+(transport_support.py); the other runs go through typer's runner or the library.
+"""
 
 from __future__ import annotations
 
@@ -12,6 +16,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from PIL import Image
+from transport_support import EXPERIMENT, SHORT, SHORT_LIFT_GROUP, sets
 from typer.testing import CliRunner
 
 from dualarm_cli.cli import app
@@ -20,33 +25,10 @@ from dualarm_cli.config.transport import TransportStageConfig
 from dualarm_cli.pipeline.transport import master_timing, prepare
 from dualarm_cli.pipeline.transport_run import run_transport
 
+pytest_plugins = ["transport_support"]
+
 ROOT = Path(__file__).resolve().parents[1]
-EXPERIMENT = str(ROOT / "experiments/transport.yaml")
-#: Table 2's best intervals, a frozen copy of results/optimize/table2/best_intervals.csv.
-INTERVALS = str(ROOT / "tests/data/best_intervals.csv")
 runner = CliRunner()
-#: A shortened lift: 1 s hold (the box share taken up from 0.1 to 0.7 s), the full 0.3 m
-#: master path 2.5× faster than optimized (≈ 4.8 s), 1 s hold.
-SHORT = [
-    f"motion.intervals_csv={INTERVALS}",
-    "motion.time_scale=0.4",
-    "motion.hold_before_s=1.0",
-    "motion.hold_after_s=1.0",
-    "box.settle_s=0.2",
-    "box.load_ramp_start_s=0.1",
-    "box.load_ramp_s=0.6",
-    "render.strip_frames=4",
-    "render.strip_width=240",
-    "render.strip_height=180",
-    "render.gif_width=160",
-    "render.gif_height=120",
-    "render.gif_speedup=5",
-]
-TWO_RUNS = ["runs=[{name: blf, controller: blf}, {name: pd, controller: pd}]"]
-
-
-def _sets(items: list[str]) -> list[str]:
-    return [arg for item in items for arg in ("--set", item)]
 
 
 def _invoke(out: Path, *extra: str):
@@ -59,21 +41,16 @@ def _invoke(out: Path, *extra: str):
             "--out",
             str(out),
             "--quiet",
-            *_sets(SHORT),
-            *_sets(list(extra)),
+            *sets(SHORT),
+            *sets(list(extra)),
         ],
     )
 
 
-@pytest.fixture(scope="module")
-def short_lift(tmp_path_factory):
-    out = tmp_path_factory.mktemp("tp") / "transport"
-    return _invoke(out, *TWO_RUNS), out
-
-
+@SHORT_LIFT_GROUP
 def test_writes_figures_9_10_the_table_the_animation_and_the_summary(short_lift):
     res, out = short_lift
-    assert res.exit_code == 0, res.output
+    assert res.returncode == 0, res.stderr
     for name in (
         "figure_9.png",
         "figure_9.pdf",
@@ -124,6 +101,7 @@ def test_writes_figures_9_10_the_table_the_animation_and_the_summary(short_lift)
     assert summary["intervals_source"].startswith("file ")
 
 
+@SHORT_LIFT_GROUP
 def test_the_box_is_lifted_0_3_m_and_the_grasp_holds(short_lift):
     _, out = short_lift
     summary = json.loads((out / "summary.json").read_text())
@@ -156,8 +134,8 @@ def test_without_gl_everything_but_the_frames_is_written_with_one_warning(tmp_pa
         "--out",
         str(out),
         "--quiet",
-        *_sets(SHORT),
-        *_sets(
+        *sets(SHORT),
+        *sets(
             [
                 "runs=[{name: blf, controller: blf}]",
                 "baseline_run=null",

@@ -7,9 +7,11 @@ import json
 import os
 import subprocess
 import sys
-from pathlib import Path
 
 import pytest
+from transport_support import SHORT_LIFT_GROUP
+
+pytest_plugins = ["transport_support"]
 
 PROBE = """
 import json, sys
@@ -139,45 +141,15 @@ def test_the_sim_package_guards_its_own_mujoco_import():
 
 
 @pytest.mark.slow
-def test_transport_renders_by_default_with_mujoco_gl_unset(tmp_path):
+@SHORT_LIFT_GROUP
+def test_transport_renders_by_default_with_mujoco_gl_unset(short_lift):
     """With MUJOCO_GL removed and no display, a headless backend is picked: Figure 9 and the
-    animation are written, and no GLFW noise reaches the terminal."""
-    env = {
-        k: v for k, v in os.environ.items() if k not in ("MUJOCO_GL", "DISPLAY", "WAYLAND_DISPLAY")
-    }
-    env["DUALARM_CACHE"] = "off"
-    root = Path(__file__).resolve().parents[1]
-    out = tmp_path / "transport"
-    res = subprocess.run(
-        [
-            sys.executable,
-            "-m",
-            "dualarm_cli.cli",
-            "transport",
-            "--quiet",
-            "--out",
-            str(out),
-            "--set",
-            f"motion.intervals_csv={root / 'tests' / 'data' / 'best_intervals.csv'}",
-            "--set",
-            "runs=[{name: blf, controller: blf}]",
-            "--set",
-            "baseline_run=null",
-            "--set",
-            "motion.hold_after_s=0.5",
-            "--set",
-            "render.gif_width=160",
-            "--set",
-            "render.gif_height=120",
-            "--set",
-            "render.strip_frames=2",
-        ],
-        capture_output=True,
-        text=True,
-        env=env,
-        check=False,
-        timeout=900,
-    )
+    animation are written, and no GLFW noise reaches the terminal.
+
+    Reads the transport tests' short lift (transport_support.py), which runs ``dualarm
+    transport`` in a fresh interpreter with exactly that environment.
+    """
+    res, out = short_lift
     assert res.returncode == 0, res.stderr
     assert (out / "figure_9.png").is_file() and (out / "transport.gif").is_file()
     assert "GLFW" not in res.stderr and "DISPLAY" not in res.stderr
