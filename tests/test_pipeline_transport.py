@@ -219,27 +219,38 @@ def test_both_arms_as_one_slot_give_the_same_run_as_one_slot_per_arm():
 
 
 @pytest.mark.slow
-def test_the_intervals_optimized_on_the_spot_are_optimizes_best():
-    """Seed 0, improved GA, scheme 3, minimizing Newton step, best of 3: Table 2's best."""
-    cfg = load_config(TransportStageConfig, EXPERIMENT, ["motion.intervals_csv=null"])
-    from dualarm_cli.config.plan import PlanStageConfig
-    from dualarm_cli.pipeline.plan import compute_plan
+def test_the_intervals_optimized_on_the_spot_are_optimizes_best(tmp_path):
+    """Seed 0, improved GA, scheme 3, minimizing Newton step, best of 3: Table 2's best.
 
-    q = compute_plan(PlanStageConfig(robot=cfg.robot, planner=cfg.planner)).waypoints.q_left
-    timing = master_timing(cfg, q)
-    assert timing.source.startswith("optimized on the spot: improved (scheme 3")
-    # the optimize stage's own trials of Table 2's "scheme 3 (minimize)" row, independently
+    The optimize stage's own trials of Table 2's "scheme 3 (minimize)" row run once, into a
+    result cache; the transport stage then optimizes on the spot with that cache. A trial's
+    key holds every input of the trial but its label (method, GA settings, fitness, bounds,
+    budget, waypoints, seed), so three hits and no new entry say that the transport stage
+    set up exactly Table 2's trials; the best of them is then its intervals, source and peaks.
+    Any difference in those settings or seeds misses the cache, computes other trials and
+    fails the hit count (and, in all likelihood, the intervals).
+    """
+    from dualarm_cli.cache import ResultCache
     from dualarm_cli.config.optimize import OptimizeStageConfig
+    from dualarm_cli.config.plan import PlanStageConfig
     from dualarm_cli.pipeline.optimize import build_tasks
+    from dualarm_cli.pipeline.plan import compute_plan
     from dualarm_cli.pipeline.trials import run_trials
 
+    cfg = load_config(TransportStageConfig, EXPERIMENT, ["motion.intervals_csv=null"])
+    q = compute_plan(PlanStageConfig(robot=cfg.robot, planner=cfg.planner)).waypoints.q_left
     table2 = load_config(
         OptimizeStageConfig,
         ROOT / "experiments" / "table2.yaml",
         ["references.gradient=false", "references.cma=false"],
     )
     tasks = [t for t in build_tasks(table2, q) if t.label == "scheme 3 (minimize)"]
-    best = min(run_trials(tasks), key=lambda o: o.parts.total)
+    assert len(tasks) == cfg.motion.optimize_trials == 3
+    best = min(run_trials(tasks, cache=ResultCache(tmp_path)), key=lambda o: o.parts.total)
+    cache = ResultCache(tmp_path)
+    timing = master_timing(cfg, q, cache=cache)
+    assert (cache.hits, cache.misses, cache.stores) == (3, 0, 0)
+    assert timing.source.startswith("optimized on the spot: improved (scheme 3")
     assert f"best of 3 trial(s): test {best.trial + 1}" in timing.source
     np.testing.assert_allclose(timing.intervals_s, best.feasible.intervals, atol=1e-12)
     assert timing.peak_velocity_rad_s <= 0.4 and timing.peak_acceleration_rad_s2 <= 1.0
