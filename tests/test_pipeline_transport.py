@@ -207,7 +207,10 @@ def test_both_arms_as_one_slot_give_the_same_run_as_one_slot_per_arm():
         "runs=[{name: blf, controller: blf}, {name: pd, controller: pd}]",
     ]
     stacked = prepare(_short_config(*short))
-    per_arm = prepare(_short_config(*short, "simulation.stacked_arms=false"))
+    # The setup (plan, timing, both references, bounds) does not read simulation.stacked_arms,
+    # which only picks the loop: the per-arm runs start from the same setup, with its config.
+    per_arm = stacked._replace(cfg=_short_config(*short, "simulation.stacked_arms=false"))
+    assert not per_arm.cfg.simulation.stacked_arms
     for name in ("blf", "pd"):
         run = next(r for r in stacked.cfg.runs if r.name == name)
         a, b = run_transport(stacked, run), run_transport(per_arm, run)
