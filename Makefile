@@ -11,6 +11,8 @@ STAMP  := $(VENV)/.installed
 # results/ci, in under a minute; .ci/run compares its tables with results/reference.
 PROFILE ?= full
 # make test runs the suite in this many processes (pytest-xdist); 1 runs it in this one.
+# --dist loadgroup: the tests marked xdist_group("name") share one expensive run (a module or
+# session fixture) and go to the same worker, which then runs it once.
 TEST_JOBS ?= 2
 ifeq ($(PROFILE),ci)
 RESULTS ?= results/ci
@@ -38,7 +40,7 @@ compare: $(STAMP)
 	$(BIN)/dualarm compare results/ci results/reference
 
 test: $(STAMP)
-	$(BIN)/python -m pytest -q -n $(TEST_JOBS)
+	$(BIN)/python -m pytest -q -n $(TEST_JOBS) --dist loadgroup
 
 lint: $(STAMP)
 	$(BIN)/ruff check dualarm_cli tests

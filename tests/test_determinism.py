@@ -128,6 +128,7 @@ def tiny_run(tmp_path_factory) -> Path:
     return out / "optimize"
 
 
+@pytest.mark.xdist_group("determinism_tiny_run")
 @pytest.mark.parametrize(
     ("table", "column", "factor", "caught"),
     [("trials.csv", "avg_fitness", 1.001, True), ("timings.csv", "value", 3.0, False)],

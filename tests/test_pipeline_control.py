@@ -39,6 +39,7 @@ def short_run(tmp_path_factory):
     return _invoke(out, *SHORT), out
 
 
+@pytest.mark.xdist_group("control_short_run")
 def test_writes_figure_8_tables_time_series_and_summary(short_run):
     res, out = short_run
     assert res.exit_code == 0, res.output
@@ -112,12 +113,14 @@ def _max_e1(out: Path, case: str, run: str) -> float:
     return float(row["max_abs_e1_rad"].iloc[0])
 
 
+@pytest.mark.xdist_group("control_short_run")
 def test_proposed_beats_pd_with_its_own_linear_gains_under_disturbance(short_run):
     """Same K_p, K_d: the barrier and v̂ terms keep the error smaller, and inside the bounds."""
     _, out = short_run
     assert _max_e1(out, "disturbance", "blf") < _max_e1(out, "disturbance", "pd_matched")
 
 
+@pytest.mark.xdist_group("control_short_run")
 @pytest.mark.xfail(
     strict=True,
     reason="a pole-placement PD (ω = 10 rad/s, same peak torque) "

@@ -61,6 +61,7 @@ def table1(tmp_path_factory):
     return out / "table1"
 
 
+@pytest.mark.xdist_group("optimize_table1")
 def test_table1_outputs(table1):
     for name in (
         "table1.csv",
@@ -99,6 +100,7 @@ def test_table1_outputs(table1):
     assert summary["gradient"]["best_fitness"] < ga["best_fitness"].min()
 
 
+@pytest.mark.xdist_group("optimize_table1")
 def test_reported_trajectory_meets_limits_on_denser_sampling(table1):
     h = pd.read_csv(table1 / "best_intervals.csv")["interval_s"].to_numpy()
     assert h.shape == (50,)
@@ -110,6 +112,7 @@ def test_reported_trajectory_meets_limits_on_denser_sampling(table1):
     assert summary["best_fitness"] == pytest.approx(fit(h), rel=1e-9)
 
 
+@pytest.mark.xdist_group("optimize_table1")
 def test_every_trial_is_feasible(table1):
     trials = pd.read_csv(table1 / "trials.csv")
     assert (trials["velocity_penalty"] == 0).all() and (trials["acceleration_penalty"] == 0).all()
