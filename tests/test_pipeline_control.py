@@ -22,8 +22,6 @@ SHORT = [
     "simulation.duration_s=4",
     "--set",
     "robustness.disturbance.step_time_s=1.5",
-    "--set",
-    "simulation.log_every=1",
 ]
 
 
@@ -90,8 +88,21 @@ def test_writes_figure_8_tables_time_series_and_summary(short_run):
     assert cases == {"nominal", "disturbance", "payload_5kg", "payload_10kg", "sensor_noise"}
 
 
-def test_barrier_holds_for_the_whole_run_on_every_joint_with_the_proposed_controller(short_run):
-    _, out = short_run
+def test_barrier_holds_for_the_whole_run_on_every_joint_with_the_proposed_controller(
+    tmp_path, draft_figures
+):
+    """The proposed law's nominal run of the short run, every control step logged.
+
+    Run alone (no other law, no robustness cases, figures drafted): a run's simulation
+    depends on its own law, the reference, the bounds and the simulation settings only, not
+    on which other runs the stage has (the control cache key relies on the same fact), so
+    this is the short run's ``blf`` run, without writing every step of 27 other runs.
+    """
+    out = tmp_path / "control"
+    alone = ["runs=[{name: blf, controller: blf}]", "baseline_run=blf", "model_based_run=null"]
+    alone += ["robustness.enabled=false", "robustness.runs=[blf]", "simulation.log_every=1"]
+    res = _invoke(out, *SHORT, *(arg for item in alone for arg in ("--set", item)))
+    assert res.exit_code == 0, res.output
     ts = pd.read_csv(out / "timeseries/nominal/blf.csv")  # every control step (log_every=1)
     assert len(ts) == 4000 and ts["t_s"].iloc[-1] == pytest.approx(3.999)
     theta_d = np.sin(ts["t_s"].to_numpy())[:, None]
