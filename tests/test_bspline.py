@@ -20,13 +20,25 @@ def reference(h: np.ndarray, q: np.ndarray):
     return t, make_interp_spline(t, q, k=5, bc_type=([(1, z), (2, z)], [(1, z), (2, z)]))
 
 
+def in_every_piece(t: np.ndarray) -> np.ndarray:
+    """Seven times in each knot interval, both knots included (sorted, shape (7 n,)).
+
+    Both splines are quintic on every interval, and two quintics that agree at six points
+    are the same polynomial: agreement here means agreement on the whole interval, for the
+    position and so for every derivative, however short the interval. (An even grid of
+    2001 times over ~25 s puts only ~4 times in a 0.05 s interval.)
+    """
+    s = np.linspace(0.0, 1.0, 7)
+    return (t[:-1, None] + np.diff(t)[:, None] * s[None, :]).ravel()
+
+
 def test_matches_scipy_on_waypoints(waypoints):
     rng = np.random.default_rng(0)
     h = rng.uniform(0.05, 1.0, (8, 50))
     sp = bspline.fit(h, waypoints)
     for b in range(len(h)):
         t, ref = reference(h[b], waypoints)
-        tt = np.linspace(0, t[-1], 2001)
+        tt = in_every_piece(t)
         for order in range(4):
             scale = max(1.0, np.abs(ref(tt, order)).max())
             assert np.abs(sp(tt, order, member=b) - ref(tt, order)).max() <= 1e-9 * scale
@@ -40,7 +52,7 @@ def test_matches_scipy_random(n, seed):
     q = rng.normal(size=(n + 1, 2))
     sp = bspline.fit(h, q)
     t, ref = reference(h, q)
-    tt = np.linspace(0, t[-1], 301)
+    tt = in_every_piece(t)
     for order in range(4):
         scale = max(1.0, np.abs(ref(tt, order)).max())
         assert np.abs(sp(tt, order) - ref(tt, order)).max() <= 1e-9 * scale
