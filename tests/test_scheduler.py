@@ -3,12 +3,15 @@
 Each server is started here on 127.0.0.1 on a free port and shut down by the test: a
 closed port, a plain TCP service that speaks first (a banner), an HTTP server, and one
 that accepts and never answers. Each must end ``dualarm optimize`` with exit 2, one
-``error:`` line naming the address, no output folder, well within the deadline
-(``SCHEDULER_DEADLINE_S`` = 10 s; the 15 s below only guards against a hang).
+``error:`` line naming the address, no output folder, well within the deadline (the 15 s
+below only guards against a hang). The deadline is cut from ``SCHEDULER_DEADLINE_S`` (10 s)
+to :data:`DEADLINE_S` here: the silent and the HTTP servers use all of it, and it is
+``connect_scheduler``'s argument, so the same path runs out sooner.
 """
 
 from __future__ import annotations
 
+import functools
 import http.server
 import socket
 import threading
@@ -19,10 +22,13 @@ from contextlib import contextmanager, suppress
 import pytest
 from typer.testing import CliRunner
 
+from dualarm_cli import parallel
 from dualarm_cli.cli import app
 
 runner = CliRunner()
 HANG_GUARD_S = 15.0
+#: The handshake deadline of these tests [s] (the package's default is 10 s).
+DEADLINE_S = 2.0
 TINY = [
     "--set",
     "references.gradient=false",
@@ -105,7 +111,13 @@ SERVERS = {
 
 
 @pytest.mark.parametrize("kind", list(SERVERS))
-def test_an_address_that_is_not_a_dask_scheduler_is_one_line_and_exit_2(kind, tmp_path):
+def test_an_address_that_is_not_a_dask_scheduler_is_one_line_and_exit_2(
+    kind, tmp_path, monkeypatch
+):
+    real = parallel.connect_scheduler
+    monkeypatch.setattr(
+        parallel, "connect_scheduler", functools.partial(real, deadline_s=DEADLINE_S)
+    )
     out = tmp_path / "out"
     with SERVERS[kind]() as port:
         address = f"tcp://127.0.0.1:{port}"
