@@ -13,6 +13,14 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 os.environ["DUALARM_CACHE"] = "off"
 
 
+def pytest_collection_modifyitems(config, items):
+    """The slow and heavy tests first (stable otherwise), so that under ``-n 2`` neither
+    worker is left with a long test after the other has run out of work."""
+    items.sort(
+        key=lambda item: not any(item.iter_markers("slow")) and not any(item.iter_markers("heavy"))
+    )
+
+
 @pytest.fixture(scope="session")
 def arm():
     from dualarm_cli.robot.model import Arm

@@ -150,6 +150,7 @@ print("ok")
 """
 
 
+@pytest.mark.heavy
 def test_works_without_a_writable_cache_folder():
     res = subprocess.run(
         [sys.executable, "-c", CHECK_NO_CACHE], capture_output=True, text=True, timeout=600

@@ -122,6 +122,7 @@ def test_the_box_is_lifted_0_3_m_and_the_grasp_holds(short_lift):
     assert box["box_z_m"].iloc[-1] - box["box_z_m"].iloc[0] == pytest.approx(0.3, abs=0.005)
 
 
+@pytest.mark.heavy
 def test_without_gl_everything_but_the_frames_is_written_with_one_warning(tmp_path):
     out = tmp_path / "transport"
     args = [

@@ -24,6 +24,7 @@ def test_the_checkout_is_the_source_of_the_defaults():
     assert resources.experiment_path("plan") == ROOT / "experiments" / "plan.yaml"
 
 
+@pytest.mark.heavy
 def test_plan_runs_from_another_folder_without_config(tmp_path):
     env = {**os.environ, "DUALARM_CACHE": "off", "MUJOCO_GL": os.environ.get("MUJOCO_GL", "egl")}
     out = subprocess.run(

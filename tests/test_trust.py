@@ -7,6 +7,7 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+import pytest
 from typer.testing import CliRunner
 
 from dualarm_cli.cli import app
@@ -95,7 +96,9 @@ def test_the_readme_table_is_the_report_of_the_committed_results():
     assert block == markdown(verdicts(ROOT / "results")).strip()
 
 
+@pytest.mark.heavy
 def test_a_rerun_with_the_same_seed_changes_only_timing_files(tmp_path):
+    """Every file but the timings, figures drawn for real: their PNG and PDF bytes too."""
     for name in ("a", "b"):
         res = runner.invoke(app, [*TINY_TABLE1, "--out", str(tmp_path / name)])
         assert res.exit_code == 0, res.output
