@@ -226,20 +226,23 @@ def test_both_arms_as_one_slot_give_the_same_run_as_one_slot_per_arm():
 def test_the_intervals_optimized_on_the_spot_are_optimizes_best(tmp_path):
     """Seed 0, improved GA, scheme 3, minimizing Newton step, best of 3: Table 2's best.
 
-    The optimize stage's own trials of Table 2's "scheme 3 (minimize)" row run once, into a
-    result cache; the transport stage then optimizes on the spot with that cache. A trial's
-    key holds every input of the trial but its label (method, GA settings, fitness, bounds,
-    budget, waypoints, seed), so three hits and no new entry say that the transport stage
-    set up exactly Table 2's trials; the best of them is then its intervals, source and peaks.
-    Any difference in those settings or seeds misses the cache, computes other trials and
-    fails the hit count (and, in all likelihood, the intervals).
+    The transport stage optimizes on the spot with a result cache that holds, under the
+    keys of Table 2's "scheme 3 (minimize)" trials as the optimize stage builds them, the
+    outcomes of those trials cut to two generations. A trial's key holds every input of the
+    trial but its label (method, GA settings, fitness, bounds, budget, waypoints, seed), so
+    three hits and no miss say the transport stage set up exactly Table 2's trials; their
+    best is then its intervals, its source and its peaks. Any difference in those settings
+    or seeds misses the cache and fails the count. (The GA's results at Table 2's settings
+    are the optimize tests' subject; here the short stand-ins keep them out of the way.)
     """
+    import dataclasses
+
     from dualarm_cli.cache import ResultCache
     from dualarm_cli.config.optimize import OptimizeStageConfig
     from dualarm_cli.config.plan import PlanStageConfig
     from dualarm_cli.pipeline.optimize import build_tasks
     from dualarm_cli.pipeline.plan import compute_plan
-    from dualarm_cli.pipeline.trials import run_trials
+    from dualarm_cli.pipeline.trials import run_trials, trial_key
 
     cfg = load_config(TransportStageConfig, EXPERIMENT, ["motion.intervals_csv=null"])
     q = compute_plan(PlanStageConfig(robot=cfg.robot, planner=cfg.planner)).waypoints.q_left
@@ -250,7 +253,12 @@ def test_the_intervals_optimized_on_the_spot_are_optimizes_best(tmp_path):
     )
     tasks = [t for t in build_tasks(table2, q) if t.label == "scheme 3 (minimize)"]
     assert len(tasks) == cfg.motion.optimize_trials == 3
-    best = min(run_trials(tasks, cache=ResultCache(tmp_path)), key=lambda o: o.parts.total)
+    short = [dataclasses.replace(t, settings={**t.settings, "generations": 2}) for t in tasks]
+    outcomes = run_trials(short)
+    stand_ins = ResultCache(tmp_path)
+    for task, outcome in zip(tasks, outcomes, strict=True):
+        stand_ins.store(trial_key(task), outcome)
+    best = min(outcomes, key=lambda o: o.parts.total)
     cache = ResultCache(tmp_path)
     timing = master_timing(cfg, q, cache=cache)
     assert (cache.hits, cache.misses, cache.stores) == (3, 0, 0)
