@@ -22,8 +22,6 @@ SHORT = [
     "simulation.duration_s=4",
     "--set",
     "robustness.disturbance.step_time_s=1.5",
-    "--set",
-    "simulation.log_every=1",
 ]
 
 
@@ -39,6 +37,7 @@ def short_run(tmp_path_factory):
     return _invoke(out, *SHORT), out
 
 
+@pytest.mark.xdist_group("control_short_run")
 def test_writes_figure_8_tables_time_series_and_summary(short_run):
     res, out = short_run
     assert res.exit_code == 0, res.output
@@ -89,8 +88,21 @@ def test_writes_figure_8_tables_time_series_and_summary(short_run):
     assert cases == {"nominal", "disturbance", "payload_5kg", "payload_10kg", "sensor_noise"}
 
 
-def test_barrier_holds_for_the_whole_run_on_every_joint_with_the_proposed_controller(short_run):
-    _, out = short_run
+def test_barrier_holds_for_the_whole_run_on_every_joint_with_the_proposed_controller(
+    tmp_path, draft_figures
+):
+    """The proposed law's nominal run of the short run, every control step logged.
+
+    Run alone (no other law, no robustness cases, figures drafted): a run's simulation
+    depends on its own law, the reference, the bounds and the simulation settings only, not
+    on which other runs the stage has (the control cache key relies on the same fact), so
+    this is the short run's ``blf`` run, without writing every step of 27 other runs.
+    """
+    out = tmp_path / "control"
+    alone = ["runs=[{name: blf, controller: blf}]", "baseline_run=blf", "model_based_run=null"]
+    alone += ["robustness.enabled=false", "robustness.runs=[blf]", "simulation.log_every=1"]
+    res = _invoke(out, *SHORT, *(arg for item in alone for arg in ("--set", item)))
+    assert res.exit_code == 0, res.output
     ts = pd.read_csv(out / "timeseries/nominal/blf.csv")  # every control step (log_every=1)
     assert len(ts) == 4000 and ts["t_s"].iloc[-1] == pytest.approx(3.999)
     theta_d = np.sin(ts["t_s"].to_numpy())[:, None]
@@ -112,12 +124,14 @@ def _max_e1(out: Path, case: str, run: str) -> float:
     return float(row["max_abs_e1_rad"].iloc[0])
 
 
+@pytest.mark.xdist_group("control_short_run")
 def test_proposed_beats_pd_with_its_own_linear_gains_under_disturbance(short_run):
     """Same K_p, K_d: the barrier and v̂ terms keep the error smaller, and inside the bounds."""
     _, out = short_run
     assert _max_e1(out, "disturbance", "blf") < _max_e1(out, "disturbance", "pd_matched")
 
 
+@pytest.mark.xdist_group("control_short_run")
 @pytest.mark.xfail(
     strict=True,
     reason="a pole-placement PD (ω = 10 rad/s, same peak torque) "
@@ -128,7 +142,9 @@ def test_proposed_beats_the_tuned_pd_under_disturbance(short_run):
     assert _max_e1(out, "disturbance", "blf") < _max_e1(out, "disturbance", "pd")
 
 
-def test_a_required_run_that_blows_up_exits_2_and_keeps_its_log(tmp_path):
+def test_a_required_run_that_blows_up_exits_2_and_keeps_its_log(tmp_path, draft_figures):
+    """The failed folder keeps the partial logs, the tables and Figure 8: the stage builds it
+    from the partial runs and saves it (drafted here; the short run's test draws it)."""
     out = tmp_path / "control"
     # θd = 2.1 sin t passes joint 2's ±2.094 rad range at t ≈ 1.49 s: every run reaches it.
     res = _invoke(

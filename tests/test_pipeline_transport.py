@@ -1,4 +1,8 @@
-"""`dualarm transport` end to end through typer's runner (paper §6, issue 5 "done when")."""
+"""`dualarm transport` end to end (paper §6, issue 5 "done when").
+
+The short lift of both required laws runs once, in a fresh interpreter
+(transport_support.py); the other runs go through typer's runner or the library.
+"""
 
 from __future__ import annotations
 
@@ -12,6 +16,7 @@ import numpy as np
 import pandas as pd
 import pytest
 from PIL import Image
+from transport_support import EXPERIMENT, SHORT, SHORT_LIFT_GROUP, sets
 from typer.testing import CliRunner
 
 from dualarm_cli.cli import app
@@ -20,33 +25,10 @@ from dualarm_cli.config.transport import TransportStageConfig
 from dualarm_cli.pipeline.transport import master_timing, prepare
 from dualarm_cli.pipeline.transport_run import run_transport
 
+pytest_plugins = ["transport_support"]
+
 ROOT = Path(__file__).resolve().parents[1]
-EXPERIMENT = str(ROOT / "experiments/transport.yaml")
-#: Table 2's best intervals, a frozen copy of results/optimize/table2/best_intervals.csv.
-INTERVALS = str(ROOT / "tests/data/best_intervals.csv")
 runner = CliRunner()
-#: A shortened lift: 1 s hold (the box share taken up from 0.1 to 0.7 s), the full 0.3 m
-#: master path 2.5× faster than optimized (≈ 4.8 s), 1 s hold.
-SHORT = [
-    f"motion.intervals_csv={INTERVALS}",
-    "motion.time_scale=0.4",
-    "motion.hold_before_s=1.0",
-    "motion.hold_after_s=1.0",
-    "box.settle_s=0.2",
-    "box.load_ramp_start_s=0.1",
-    "box.load_ramp_s=0.6",
-    "render.strip_frames=4",
-    "render.strip_width=240",
-    "render.strip_height=180",
-    "render.gif_width=160",
-    "render.gif_height=120",
-    "render.gif_speedup=5",
-]
-TWO_RUNS = ["runs=[{name: blf, controller: blf}, {name: pd, controller: pd}]"]
-
-
-def _sets(items: list[str]) -> list[str]:
-    return [arg for item in items for arg in ("--set", item)]
 
 
 def _invoke(out: Path, *extra: str):
@@ -59,21 +41,16 @@ def _invoke(out: Path, *extra: str):
             "--out",
             str(out),
             "--quiet",
-            *_sets(SHORT),
-            *_sets(list(extra)),
+            *sets(SHORT),
+            *sets(list(extra)),
         ],
     )
 
 
-@pytest.fixture(scope="module")
-def short_lift(tmp_path_factory):
-    out = tmp_path_factory.mktemp("tp") / "transport"
-    return _invoke(out, *TWO_RUNS), out
-
-
+@SHORT_LIFT_GROUP
 def test_writes_figures_9_10_the_table_the_animation_and_the_summary(short_lift):
     res, out = short_lift
-    assert res.exit_code == 0, res.output
+    assert res.returncode == 0, res.stderr
     for name in (
         "figure_9.png",
         "figure_9.pdf",
@@ -124,6 +101,7 @@ def test_writes_figures_9_10_the_table_the_animation_and_the_summary(short_lift)
     assert summary["intervals_source"].startswith("file ")
 
 
+@SHORT_LIFT_GROUP
 def test_the_box_is_lifted_0_3_m_and_the_grasp_holds(short_lift):
     _, out = short_lift
     summary = json.loads((out / "summary.json").read_text())
@@ -144,6 +122,7 @@ def test_the_box_is_lifted_0_3_m_and_the_grasp_holds(short_lift):
     assert box["box_z_m"].iloc[-1] - box["box_z_m"].iloc[0] == pytest.approx(0.3, abs=0.005)
 
 
+@pytest.mark.heavy
 def test_without_gl_everything_but_the_frames_is_written_with_one_warning(tmp_path):
     out = tmp_path / "transport"
     args = [
@@ -156,8 +135,8 @@ def test_without_gl_everything_but_the_frames_is_written_with_one_warning(tmp_pa
         "--out",
         str(out),
         "--quiet",
-        *_sets(SHORT),
-        *_sets(
+        *sets(SHORT),
+        *sets(
             [
                 "runs=[{name: blf, controller: blf}]",
                 "baseline_run=null",
@@ -188,7 +167,9 @@ def test_without_gl_everything_but_the_frames_is_written_with_one_warning(tmp_pa
     assert summary["runs"]["blf"]["box_height_change_m"] == pytest.approx(0.3, abs=0.005)
 
 
-def test_a_required_run_that_blows_up_exits_2_and_keeps_its_log(tmp_path):
+def test_a_required_run_that_blows_up_exits_2_and_keeps_its_log(tmp_path, draft_figures):
+    """The failed folder keeps the partial log, the table and Figure 10, built from the
+    partial run and saved (drafted here; the short lift's test draws it)."""
     out = tmp_path / "transport"
     # Bounds k_a = k_b = 1 mrad around θd: the proposed law's error leaves them in the lift.
     res = _invoke(
@@ -227,7 +208,10 @@ def test_both_arms_as_one_slot_give_the_same_run_as_one_slot_per_arm():
         "runs=[{name: blf, controller: blf}, {name: pd, controller: pd}]",
     ]
     stacked = prepare(_short_config(*short))
-    per_arm = prepare(_short_config(*short, "simulation.stacked_arms=false"))
+    # The setup (plan, timing, both references, bounds) does not read simulation.stacked_arms,
+    # which only picks the loop: the per-arm runs start from the same setup, with its config.
+    per_arm = stacked._replace(cfg=_short_config(*short, "simulation.stacked_arms=false"))
+    assert not per_arm.cfg.simulation.stacked_arms
     for name in ("blf", "pd"):
         run = next(r for r in stacked.cfg.runs if r.name == name)
         a, b = run_transport(stacked, run), run_transport(per_arm, run)
@@ -239,27 +223,46 @@ def test_both_arms_as_one_slot_give_the_same_run_as_one_slot_per_arm():
 
 
 @pytest.mark.slow
-def test_the_intervals_optimized_on_the_spot_are_optimizes_best():
-    """Seed 0, improved GA, scheme 3, minimizing Newton step, best of 3: Table 2's best."""
-    cfg = load_config(TransportStageConfig, EXPERIMENT, ["motion.intervals_csv=null"])
-    from dualarm_cli.config.plan import PlanStageConfig
-    from dualarm_cli.pipeline.plan import compute_plan
+def test_the_intervals_optimized_on_the_spot_are_optimizes_best(tmp_path):
+    """Seed 0, improved GA, scheme 3, minimizing Newton step, best of 3: Table 2's best.
 
-    q = compute_plan(PlanStageConfig(robot=cfg.robot, planner=cfg.planner)).waypoints.q_left
-    timing = master_timing(cfg, q)
-    assert timing.source.startswith("optimized on the spot: improved (scheme 3")
-    # the optimize stage's own trials of Table 2's "scheme 3 (minimize)" row, independently
+    The transport stage optimizes on the spot with a result cache that holds, under the
+    keys of Table 2's "scheme 3 (minimize)" trials as the optimize stage builds them, the
+    outcomes of those trials cut to two generations. A trial's key holds every input of the
+    trial but its label (method, GA settings, fitness, bounds, budget, waypoints, seed), so
+    three hits and no miss say the transport stage set up exactly Table 2's trials; their
+    best is then its intervals, its source and its peaks. Any difference in those settings
+    or seeds misses the cache and fails the count. (The GA's results at Table 2's settings
+    are the optimize tests' subject; here the short stand-ins keep them out of the way.)
+    """
+    import dataclasses
+
+    from dualarm_cli.cache import ResultCache
     from dualarm_cli.config.optimize import OptimizeStageConfig
+    from dualarm_cli.config.plan import PlanStageConfig
     from dualarm_cli.pipeline.optimize import build_tasks
-    from dualarm_cli.pipeline.trials import run_trials
+    from dualarm_cli.pipeline.plan import compute_plan
+    from dualarm_cli.pipeline.trials import run_trials, trial_key
 
+    cfg = load_config(TransportStageConfig, EXPERIMENT, ["motion.intervals_csv=null"])
+    q = compute_plan(PlanStageConfig(robot=cfg.robot, planner=cfg.planner)).waypoints.q_left
     table2 = load_config(
         OptimizeStageConfig,
         ROOT / "experiments" / "table2.yaml",
         ["references.gradient=false", "references.cma=false"],
     )
     tasks = [t for t in build_tasks(table2, q) if t.label == "scheme 3 (minimize)"]
-    best = min(run_trials(tasks), key=lambda o: o.parts.total)
+    assert len(tasks) == cfg.motion.optimize_trials == 3
+    short = [dataclasses.replace(t, settings={**t.settings, "generations": 2}) for t in tasks]
+    outcomes = run_trials(short)
+    stand_ins = ResultCache(tmp_path)
+    for task, outcome in zip(tasks, outcomes, strict=True):
+        stand_ins.store(trial_key(task), outcome)
+    best = min(outcomes, key=lambda o: o.parts.total)
+    cache = ResultCache(tmp_path)
+    timing = master_timing(cfg, q, cache=cache)
+    assert (cache.hits, cache.misses, cache.stores) == (3, 0, 0)
+    assert timing.source.startswith("optimized on the spot: improved (scheme 3")
     assert f"best of 3 trial(s): test {best.trial + 1}" in timing.source
     np.testing.assert_allclose(timing.intervals_s, best.feasible.intervals, atol=1e-12)
     assert timing.peak_velocity_rad_s <= 0.4 and timing.peak_acceleration_rad_s2 <= 1.0
