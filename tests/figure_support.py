@@ -12,6 +12,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from contextlib import contextmanager
+from pathlib import Path
 
 import pytest
 
@@ -25,6 +26,7 @@ def drafting_figures() -> Iterator[None]:
     import matplotlib.pyplot as plt
     from matplotlib.figure import Figure
 
+    from dualarm_cli import io
     from dualarm_cli.io import RunWriter
 
     def save_figure(self: RunWriter, name: str, fig: Figure) -> None:
@@ -33,7 +35,14 @@ def drafting_figures() -> Iterator[None]:
             self.path(f"{name}.{suffix}").write_bytes(DRAFT_FIGURE)
         plt.close(fig)
 
+    def save_figure_files(fig: Figure, png, pdf) -> None:  # what worker processes call
+        assert isinstance(fig, Figure) and fig.axes, f"{png}: not a figure with axes"
+        for path in (png, pdf):
+            Path(path).write_bytes(DRAFT_FIGURE)
+        plt.close(fig)
+
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(RunWriter, "save_figure", save_figure)
+        mp.setattr(io, "save_figure_files", save_figure_files)
         mp.setattr(Figure, "tight_layout", lambda self, *args, **kwargs: None)
         yield

@@ -18,10 +18,13 @@ def _scaled(shared: np.ndarray, item: int) -> tuple[int, int, np.ndarray]:
 
 
 class _TwoFieldsError(Exception):
-    """A plug-in's own error that pickle cannot rebuild (its init takes two arguments)."""
+    """A plug-in's own error that pickle cannot carry back: its init takes two arguments
+    and it holds a callable (the two-argument init alone was seen to round-trip in some
+    full-suite runs, so the callable makes the case certain)."""
 
     def __init__(self, spec: str, detail: str) -> None:
         super().__init__(f"{spec}: {detail}")
+        self.hook = lambda: None
 
 
 def _fails(shared, item: int):

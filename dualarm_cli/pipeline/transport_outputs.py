@@ -15,9 +15,9 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
+from dualarm_cli import io
 from dualarm_cli.config.transport import TransportStageConfig
 from dualarm_cli.errors import RenderUnavailableError
-from dualarm_cli.io import save_figure_files
 from dualarm_cli.pipeline import transport_tables as tables
 from dualarm_cli.pipeline.control_outputs import FigureTask, draw_figure
 from dualarm_cli.pipeline.transport_run import scene_for
@@ -135,7 +135,7 @@ def _finish_rendering(run_dir, res: TransportResult, batches: list, strip_t: lis
     if isinstance(strip, str):
         return strip
     run = res.outcomes[cfg.render_run].run
-    save_figure_files(
+    io.save_figure_files(
         figure_9(strip, strip_t, run.label or run.name), *run_dir.figure_paths("figure_9")
     )
     failed = [b for b in gif if isinstance(b, str)]
