@@ -47,13 +47,37 @@ def test_items_in_workers_give_the_serial_results_in_item_order():
     assert os.getpid() not in {r[1] for r in parallel}  # really elsewhere
 
 
+_ERRORS_SCRIPT = """
+import sys
+sys.path.insert(0, sys.argv[1])
+import pytest
+from dualarm_cli.errors import DualarmError
+from dualarm_cli.sim.pool import map_shared
+from test_sim_pool import _TwoFieldsError, _fails
+with pytest.raises(DualarmError, match=r"mypkg:ctrl: torque\\(\\) returned shape \\(3,\\)"):
+    map_shared(_fails, None, [0, 1, 2], jobs=2)
+with pytest.raises(ValueError, match="bad item 3"):
+    map_shared(_fails, None, [3, 4], jobs=2)
+with pytest.raises(_TwoFieldsError):  # in this process the error keeps its type
+    map_shared(_fails, None, [2], jobs=1)
+print("errors ok")
+"""
+
+
 def test_a_worker_error_comes_back_with_its_message():
-    with pytest.raises(DualarmError, match=r"mypkg:ctrl: torque\(\) returned shape \(3,\)"):
-        map_shared(_fails, None, [0, 1, 2], jobs=2)
-    with pytest.raises(ValueError, match="bad item 3"):
-        map_shared(_fails, None, [3, 4], jobs=2)
-    with pytest.raises(_TwoFieldsError):  # in this process the error keeps its type
-        map_shared(_fails, None, [2], jobs=1)
+    """In a fresh interpreter, as the CLI forks its workers: a pytest-xdist worker runs
+    threads of its own, and a fork of a threaded process may die before it answers."""
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    out = subprocess.run(
+        [sys.executable, "-c", _ERRORS_SCRIPT, str(Path(__file__).parent)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert out.returncode == 0 and "errors ok" in out.stdout, out.stderr[-2000:]
 
 
 def test_submitted_items_run_inline_or_in_workers():
