@@ -41,6 +41,7 @@ def main() -> None:
         "--readme", type=Path, default=None, help="README whose timing table to rewrite."
     )
     args = parser.parse_args()
+    load_start = os.getloadavg()[0]
     frames = []
     for name in args.only or SECTIONS:
         try:
@@ -60,7 +61,9 @@ def main() -> None:
         f"Machine: {os.cpu_count()} cores. Medians of {args.repeats} repeats (at least 7 for "
         "the fitness rates), each interleaved with its baseline in the same process. "
         "Single-thread: BLAS limited to one thread (OPENBLAS_NUM_THREADS=OMP_NUM_THREADS="
-        "MKL_NUM_THREADS=NUMBA_NUM_THREADS=1).\n\n"
+        "MKL_NUM_THREADS=NUMBA_NUM_THREADS=1). Load average (1 min) at the start "
+        f"{load_start:.1f}, at the end {os.getloadavg()[0]:.1f}: absolute times are this "
+        "machine's at that load; the ratios are against baselines run beside them.\n\n"
     )
     atomic_write_text(args.out / "bench.md", header + markdown_table(table, ".4g"))
     print(markdown_table(table, ".4g"))
