@@ -24,6 +24,12 @@ from dualarm_cli.config.plan import PlanStageConfig
 from dualarm_cli.errors import DualarmError
 from dualarm_cli.io import open_run
 from dualarm_cli.optimize.toppra_bound import ToppraBound, time_optimal_duration
+from dualarm_cli.pipeline.optimize_tables import (
+    REFERENCES,
+    history_table,
+    paper_table,
+    trials_table,
+)
 from dualarm_cli.pipeline.trials import TrialOutcome, TrialTask, run_trials, trial_seeds
 from dualarm_cli.planning.master_slave import slave_joint_path, slave_motion_exact
 from dualarm_cli.report.progress import progress_bar
@@ -32,7 +38,6 @@ from dualarm_cli.trajectory.bspline import fit
 from dualarm_cli.trajectory.fitness import TrajectoryFitness, make_fitness
 
 #: Run labels of the optimizers run beside the GA (beyond the paper), by algorithm.
-REFERENCES = {"gradient": "gradient (reference)", "cma": "cma-es (reference)"}
 REFERENCE = REFERENCES["gradient"]
 FIGURE_OF_TABLE = {"table1": "figure_5", "table2": "figure_6", "none": "figure_fitness"}
 
@@ -121,70 +126,6 @@ def build_tasks(cfg: OptimizeStageConfig, waypoints: np.ndarray) -> list[TrialTa
             opt = cfg.optimizer.model_copy(update={"algorithm": algorithm})
             add(label, opt, opt.algorithm_settings(), 1)
     return tasks
-
-
-def trials_table(outcomes: list[TrialOutcome]) -> pd.DataFrame:
-    rows = []
-    for o in outcomes:
-        r, p = o.result, o.parts
-        rows.append(
-            {
-                "run": o.label,
-                "algorithm": r.algorithm,
-                "test": o.trial + 1,
-                "best_fitness": p.total,
-                "search_best_fitness": r.best_fitness,
-                "avg_fitness": r.final_mean_fitness,
-                "time_s": r.wall_time_s,
-                "evaluations": r.evaluations,
-                "t_f_s": p.t_f,
-                "jerk_integral": p.jerk_integral,
-                "velocity_penalty": p.velocity_penalty,
-                "acceleration_penalty": p.acceleration_penalty,
-                "time_scale": o.feasible.scale,
-            }
-        )
-    return pd.DataFrame(rows)
-
-
-def paper_table(trials: pd.DataFrame) -> pd.DataFrame:
-    """Ours beside the paper's, one row per run and test (the paper's values where it has
-    the run: :data:`dualarm_cli.paper.TABLES`; empty beside methods beyond the paper)."""
-    rows = []
-    for _, r in trials.iterrows():
-        paper_row = paper.TABLES.get(r["run"])
-        k = int(r["test"]) - 1
-        has = paper_row is not None and k < len(paper_row.best)
-        rows.append(
-            {
-                "run": r["run"],
-                "test": int(r["test"]),
-                "best_fitness": r["best_fitness"],
-                "avg_fitness": r["avg_fitness"],
-                "time_s": r["time_s"],
-                "paper_best_fitness": paper_row.best[k] if has else np.nan,
-                "paper_avg_fitness": paper_row.avg[k] if has else np.nan,
-                "paper_time_s": paper_row.time_s[k] if has else np.nan,
-            }
-        )
-    return pd.DataFrame(rows)
-
-
-def history_table(outcomes: list[TrialOutcome]) -> pd.DataFrame:
-    frames = [
-        pd.DataFrame(
-            {
-                "run": o.label,
-                "test": o.trial + 1,
-                "generation": np.arange(len(o.result.history_best)),
-                "best_fitness": o.result.history_best,
-                "avg_fitness": o.result.history_mean,
-            }
-        )
-        for o in outcomes
-        if o.label not in REFERENCES.values()
-    ]
-    return pd.concat(frames, ignore_index=True)
 
 
 def arm_motion(
