@@ -20,7 +20,7 @@ else
 RESULTS ?= results
 endif
 
-.PHONY: all venv reproduce test lint format bench compare clean
+.PHONY: all venv reproduce test lint format bench compare reference emulate clean
 
 all: test
 
@@ -38,6 +38,38 @@ reproduce: $(STAMP)
 # The CI profile's tables against the committed reference (exit 1 on a regression).
 compare: $(STAMP)
 	$(BIN)/dualarm compare results/ci results/reference
+
+# Rewrites results/reference from this machine, in two passes: the CI profile's simulation
+# stages read the reference's own intervals (docs/runs.md). Review with git diff after.
+reference: $(STAMP)
+	DUALARM_CACHE=off $(BIN)/dualarm reproduce --profile ci --results results/ci --quiet
+	$(BIN)/python -m dualarm_cli.reference results/ci results/reference
+	DUALARM_CACHE=off $(BIN)/dualarm reproduce --profile ci --results results/ci --quiet \
+	  --only transport --only fastest
+	$(BIN)/python -m dualarm_cli.reference results/ci results/reference
+
+# The CI profile again on emulated machines: this machine with other CPU code paths
+# (docs/runs.md). Each run is compared with the reference by the kind of its values; the
+# BLAS and SIMD emulations also with results/ci, exactly (results/reference/same-bits.yaml).
+EMULATED := blas simd sse nofma
+emulate: $(STAMP)
+	@for e in $(EMULATED); do \
+	  case $$e in \
+	    blas) set -- env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE ;; \
+	    simd) set -- env NPY_DISABLE_CPU_FEATURES="X86_V4 AVX512_ICL AVX512_SPR" ;; \
+	    sse) set -- env OPENBLAS_CORETYPE=Prescott \
+	           NPY_DISABLE_CPU_FEATURES="X86_V3 X86_V4 AVX512_ICL AVX512_SPR" ;; \
+	    nofma) set -- env GLIBC_TUNABLES=glibc.cpu.hwcaps=-AVX2,-FMA,-AVX2_Usable,-FMA_Usable ;; \
+	  esac; \
+	  echo "== emulated machine: $$e ($$*)"; \
+	  DUALARM_CACHE=off "$$@" $(BIN)/dualarm reproduce --profile ci --quiet \
+	    --results results/ci-emulated/$$e || exit 1; \
+	  $(BIN)/dualarm compare results/ci-emulated/$$e results/reference || exit 1; \
+	  if [ $$e != nofma ]; then \
+	    $(BIN)/dualarm compare results/ci-emulated/$$e results/ci \
+	      --tolerances results/reference/same-bits.yaml || exit 1; \
+	  fi; \
+	done
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -q -n $(TEST_JOBS) --dist loadgroup

@@ -41,6 +41,7 @@ import pandas as pd
 from pydantic import BaseModel
 
 from dualarm_cli.config.base import dump_resolved
+from dualarm_cli.environment import machine_facts
 from dualarm_cli.errors import DualarmError, SimulationError
 from dualarm_cli.io_files import (  # noqa: F401 (part of this module's interface)
     CSV_FLOAT_FORMAT,
@@ -307,6 +308,7 @@ class RunWriter:
             "git_revision": git_revision(),
             "command": sys.argv,
             "platform": platform.platform(),
+            "environment": machine_facts(),
             "files": sorted(self.files),
         }
 

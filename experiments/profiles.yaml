@@ -1,10 +1,14 @@
 # Profiles of `dualarm reproduce` (make reproduce [PROFILE=ci]): per step, --set overrides
-# applied on top of that step's experiment file. "{results}" is the results folder.
+# applied on top of that step's experiment file. "{results}" is the results folder,
+# "{reference}" the committed CI reference (results/reference of the checkout).
 # Steps: plan (experiments/plan.yaml), table1, table2 (optimize), readings (sweep of
 # readings.yaml), control, transport,
 # fastest (transport_fastest.yaml: the gradient optimizer's motion lifted).
 full:
-  transport: ["motion.intervals_csv={results}/optimize/table2/best_intervals.csv"]
+  transport:
+    - "motion.intervals_csv={results}/optimize/table2/best_intervals.csv"
+    # the proposed run also lifted on every trial of Table 2: claims over the trials
+    - "motion.trial_intervals_csv={results}/optimize/table2/trial_intervals.csv"
   fastest: ["motion.intervals_csv={results}/optimize/table2/gradient_intervals.csv"]
 ci:                       # the same pipeline, smaller: a few minutes; CI compares its tables
   table1: ["experiment.trials=2", "optimizer.generations=30"]
@@ -19,8 +23,10 @@ ci:                       # the same pipeline, smaller: a few minutes; CI compar
     - "motion.hold_after_s=1"
     - "render.animation=false"
     - "render.strip_frames=3"
-    - "motion.intervals_csv={results}/optimize/table2/best_intervals.csv"
-  fastest:                # the gradient reference optimized on the spot (2 s), short hold after
-    - "motion.intervals_csv=null"
-    - "motion.optimize_trials=1"
+    # frozen input: the reference's best GA intervals, not this run's (a GA trial forks on
+    # any last bit of another machine; the simulations then compare tightly)
+    - "motion.intervals_csv={reference}/optimize/table2/best_intervals.csv"
+    - "motion.trial_intervals_csv={reference}/optimize/table2/trial_intervals.csv"
+  fastest:                # the reference's gradient intervals, short hold after
+    - "motion.intervals_csv={reference}/optimize/table2/gradient_intervals.csv"
     - "motion.hold_after_s=1"

@@ -39,3 +39,18 @@ def no_methods(context, settings):
 
 def raises(context, settings):
     raise RuntimeError("cannot build")
+
+
+def nan_from_2s(context, settings):
+    """Gravity torque until t = 2 s, then NaN: a run that certainly blows up at 2 s."""
+
+    class NanLater:
+        def start(self, reference, bounds, dt):
+            self.dt = dt
+
+        def torque(self, k, q, dq):
+            if k * self.dt >= 2.0:
+                return np.full(7, np.nan)
+            return context.gravity_torque(q)
+
+    return NanLater()

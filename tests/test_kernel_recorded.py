@@ -1,14 +1,14 @@
 """The compiled eq (9) kernel against values it gave when Tables 1–2 were computed.
 
-The GA trials behind the committed tables follow the fitness to the last bit: a change
-of rounding anywhere in the kernel (another order of a sum, a fused multiply-add) makes
-trials fork and the tables move. The 1e-12 agreement with the NumPy reference
-(``test_kernel.py``) cannot see that; this test compares bit for bit with parts and
-gradients recorded from the kernel that computed ``results/``. Rewrite the kernel's
-loops freely, but keep each element's operations and their order.
+Parts and gradients recorded from the kernel that computed ``results/`` are compared at
+1e-11 relative: tight enough to catch a changed formula (a swapped subtraction, a wrong
+table entry), loose enough for the last bits that differ between machines (the waypoints
+come from Pinocchio, whose maths calls the C library's FMA or non-FMA routines). That the
+bits do not depend on BLAS or NumPy's SIMD paths is checked by running the CI profile
+under several emulated machines (docs/runs.md), not here.
 
-``python tests/test_kernel_recorded.py`` rewrites the record: only together with the
-tables, after a deliberate change of the arithmetic.
+``python tests/test_kernel_recorded.py`` rewrites the record, after a deliberate change of
+the arithmetic, together with the tables.
 """
 
 from __future__ import annotations
@@ -41,13 +41,22 @@ def evaluate(fit, h: np.ndarray) -> dict[str, np.ndarray]:
     return {"batched": kernel_api.parts(fit, h), "single": single, "gradient": grad}
 
 
-def test_kernel_gives_the_recorded_values_bit_for_bit(fitness):
+#: Allowed relative change per output: the parts, and the gradient (sums of terms that
+#: cancel). Measured with the C library's non-FMA routines (GLIBC_TUNABLES, docs/runs.md):
+#: parts < 1e-11, gradient 1.8e-10.
+RTOL = {"batched": 1e-11, "single": 1e-11, "gradient": 1e-9}
+
+
+def test_kernel_gives_the_recorded_values(fitness):
     want = np.load(RECORD)
     got = evaluate(fitness, recorded_inputs())
     for name, value in got.items():
-        assert np.array_equal(value, want[name]), (
-            f"{name}: {np.sum(value != want[name])} values changed, by up to "
-            f"{np.max(np.abs(value - want[name])):.1e}"
+        # relative to each value, with a floor for the entries that are (near) zero
+        scale = np.maximum(np.abs(want[name]), 1e-6 * np.abs(want[name]).max())
+        rel = np.abs(value - want[name]) / scale
+        assert np.all(rel <= RTOL[name]), (
+            f"{name}: {np.sum(rel > RTOL[name])} values moved beyond {RTOL[name]:g} relative, "
+            f"by up to {rel.max():.1e}"
         )
 
 

@@ -8,6 +8,7 @@ import pytest
 
 from dualarm_cli.config import IKConfig, PlannerConfig
 from dualarm_cli.errors import IKError
+from dualarm_cli.numerics import inv_se3, matmul, matvec, norm, solve_spd
 from dualarm_cli.planning.master_slave import (
     _repeats_previous,
     relative_pose_error,
@@ -114,29 +115,28 @@ def _slave_path_every_sample(dual, q_left, q_right0, cfg):
     """The slave path with IK solved at every sample (the computation the copies stand for)."""
     out, warm = [], np.asarray(q_right0, float)
     for q_l in q_left:
-        res = solve_ik(dual.right, dual.left.fk(q_l) @ dual.T_left_right, warm, cfg)
+        res = solve_ik(dual.right, matmul(dual.left.fk(q_l), dual.T_left_right), warm, cfg)
         out.append(res.q)
         warm = res.q
     return np.array(out)
 
 
 def _exact_every_sample(dual, q_l, dq_l, ddq_l, q_r):
-    """The twist map evaluated at every sample with one pinv per sample."""
-    T_rl = np.linalg.inv(dual.T_left_right)
+    """The twist map evaluated at every sample, ``Jᵀ (J Jᵀ)⁻¹`` solved per sample."""
+    T_rl = inv_se3(dual.T_left_right)
     Ad = pin.SE3(T_rl[:3, :3].copy(), T_rl[:3, 3].copy()).action
     dq, ddq, tw, ac = [], [], [], []
     for i in range(len(q_l)):
         V_L, A_L = dual.left.flange_twist_accel(q_l[i], dq_l[i], ddq_l[i])
-        V_R, A_R = Ad @ V_L, Ad @ A_L
+        V_R, A_R = matvec(Ad, V_L), matvec(Ad, A_L)
         J = dual.right.jacobian_local(q_r[i])
-        J_pinv = np.linalg.pinv(J)
-        v = J_pinv @ V_R
+        v = matvec(J.T, solve_spd(matmul(J, J.T), V_R))
         _, drift = dual.right.flange_twist_accel(q_r[i], v, np.zeros(7))
-        a = J_pinv @ (A_R - drift)
+        a = matvec(J.T, solve_spd(matmul(J, J.T), A_R - drift))
         dq.append(v)
         ddq.append(a)
-        tw.append(np.linalg.norm(J @ v - V_R))
-        ac.append(np.linalg.norm(J @ a + drift - A_R))
+        tw.append(norm(matvec(J, v) - V_R))
+        ac.append(norm(matvec(J, a) + drift - A_R))
     return np.array(dq), np.array(ddq), np.array(tw), np.array(ac)
 
 

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import math
+from fractions import Fraction
+
 import mujoco
 import numpy as np
 import pytest
@@ -146,8 +149,11 @@ def test_dual_scene_loads_both_arms_box_and_inactive_welds(dual):
         assert np.linalg.norm(d.site_xpos[grasp] - d.site_xpos[sid]) < 1e-3
 
 
-def test_vector_norm_is_numpys_norm_bit_for_bit(rng):
+def test_vector_norm_is_the_index_order_sum_of_squares(rng):
+    """``sqrt`` of the exactly summed squares (BLAS's dot rounds per CPU kernel)."""
     for size in (3, 4, 6, 7):
         for v in rng.normal(scale=10.0 ** rng.integers(-12, 6), size=(200, size)):
-            assert vector_norm(v) == float(np.linalg.norm(v))
+            exact = sum(Fraction(float(x * x)) for x in v)  # the squares as rounded
+            assert vector_norm(v) == math.sqrt(float(exact))
+            assert vector_norm(v) == pytest.approx(float(np.linalg.norm(v)), rel=1e-15)
     assert vector_norm(np.zeros(3)) == 0.0 and np.isnan(vector_norm(np.array([np.nan, 1.0])))

@@ -169,31 +169,30 @@ def test_without_gl_everything_but_the_frames_is_written_with_one_warning(tmp_pa
 
 def test_a_required_run_that_blows_up_exits_2_and_keeps_its_log(tmp_path, draft_figures):
     """The failed folder keeps the partial log, the table and Figure 10, built from the
-    partial run and saved (drafted here; the short lift's test draws it)."""
+    partial run and saved (drafted here; the short lift's test draws it). The run's
+    controller returns NaN from t = 2 s on, so the failure is certain on any machine."""
     out = tmp_path / "transport"
-    # Bounds k_a = k_b = 1 mrad around θd: the proposed law's error leaves them in the lift.
     res = _invoke(
         out,
-        "runs=[{name: blf, controller: blf}]",
+        "runs=[{name: blf, controller: blf}, "
+        '{name: nan, controller: "plugin_support:nan_from_2s"}]',
         "baseline_run=null",
         "render.enabled=false",
-        "bounds.lower_gain=1.0",
-        "bounds.lower_offset_rad=-0.001",
-        "bounds.upper_gain=1.0",
-        "bounds.upper_offset_rad=0.001",
     )
     assert res.exit_code == 2, res.output
     text = res.output.replace("\n", "")
-    assert "error: required run 'blf' blew up: blf: position error left the barrier" in text
+    assert "error: required run 'nan' blew up: nan: controller returned a non-finite torque" in (
+        text
+    )
     failed = out.with_name(out.name + ".failed")
     assert " arm joint " in text and f"log kept in {failed}" in text
     out = failed
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["status"] == "failed"
-    table = pd.read_csv(out / "transport.csv")
-    assert set(table["status"]) == {"failed (barrier)"}
-    partial = pd.read_csv(out / "timeseries/blf.csv")
-    assert 1.0 < partial["t_s"].iloc[-1] < 6.5
+    table = pd.read_csv(out / "transport.csv").set_index("run")
+    assert set(table.loc["nan", "status"]) == {"failed (nan)"}
+    partial = pd.read_csv(out / "timeseries/nan.csv")
+    assert 1.9 < partial["t_s"].iloc[-1] < 2.0 + 1e-9
     assert (out / "figure_10.png").is_file()
 
 

@@ -31,25 +31,55 @@ ROOT = Path(__file__).resolve().parents[1]
 READINGS = ROOT / "experiments" / "readings.yaml"
 BOX = Bounds.uniform(50, 0.05, 1.0)
 
-#: Default trials (15 generations) recorded with the code before the readings existed
-#: (numba kernel, this project's machine): best fitness, evaluations, the next draw of rng.
-PINNED = [
-    ("improved", {}, 0, 275.98436393540305, 11062, 0.9595341179150095),
-    ("improved", {"feature_probabilities": (0.0, 0.0)}, 1, 274.14356355850316, 11014, None),
-    ("improved", {"newton_mode": "minimize"}, 1, 182.5367296550591, 14825, 0.9771431768687713),
-    ("esga", {}, 0, 550.3037577429894, 364, 0.801480220222287),
+#: Trials at 15 generations: the defaults, scheme-like probabilities, the minimizing step.
+CASES = [
+    ("improved", {}, 0),
+    ("improved", {"feature_probabilities": (0.0, 0.0)}, 1),
+    ("improved", {"newton_mode": "minimize"}, 1),
+    ("improved", {"newton_mode": "minimize_log"}, 2),
+    ("esga", {}, 0),
 ]
+#: Every reading option at its default value, written out.
+EXPLICIT_DEFAULTS = {
+    "individual_targets": "all",
+    "individual_steps": (2, 4, 6, 8),
+    "elite_rule": "share",
+    "feature_reading": "index",
+    "newton_early_stop": False,
+    "max_evaluations": 0,
+}
 
 
-@pytest.mark.parametrize(("algorithm", "kw", "seed", "best", "evaluations", "draw"), PINNED)
-def test_default_trials_are_pinned(fitness, algorithm, kw, seed, best, evaluations, draw):  # noqa: F811
+def _trial(fit, algorithm, params, seed):
     rng = np.random.default_rng(seed)
     run = improved if algorithm == "improved" else esga
-    r = run(fitness, BOX, GAParams(generations=15, **kw), rng)
-    assert r.best_fitness == pytest.approx(best, rel=1e-12)
-    assert r.evaluations == evaluations
-    if draw is not None:  # the random stream is where it was
-        assert float(rng.random()) == draw
+    r = run(fit, BOX, params, rng)
+    return r, float(rng.random())
+
+
+@pytest.mark.parametrize(("algorithm", "kw", "seed"), CASES)
+def test_a_trial_repeats_bit_for_bit_and_the_defaults_written_out_change_nothing(
+    fitness,  # noqa: F811
+    algorithm,
+    kw,
+    seed,
+):
+    """Same seed, same process: the same best point, evaluations and random stream; the
+    reading options written out at their defaults give that same trial. (A whole trial's
+    float is not pinned: it forks on the last bits of the waypoints, which depend on the
+    C library's maths of the machine; docs/runs.md.)"""
+    first, draw = _trial(fitness, algorithm, GAParams(generations=15, **kw), seed)
+    again, draw_again = _trial(fitness, algorithm, GAParams(generations=15, **kw), seed)
+    explicit, draw_explicit = _trial(
+        fitness, algorithm, GAParams(generations=15, **{**EXPLICIT_DEFAULTS, **kw}), seed
+    )
+    for other, other_draw in ((again, draw_again), (explicit, draw_explicit)):
+        assert other.best_fitness == first.best_fitness
+        assert other.evaluations == first.evaluations
+        assert np.array_equal(other.best, first.best)
+        assert other_draw == draw
+    assert np.all((first.best >= BOX.lower) & (first.best <= BOX.upper))
+    assert first.best_fitness == pytest.approx(float(fitness(first.best[None])[0]), rel=1e-12)
 
 
 def test_default_config_gives_the_default_params():

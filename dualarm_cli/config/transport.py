@@ -47,6 +47,12 @@ class MotionConfig(StrictModel):
         "'optimize' writes best_intervals.csv), relative to the working directory; "
         "null: optimize on the spot with the optimizer section and the seed.",
     )
+    trial_intervals_csv: str | None = Field(
+        None,
+        description="CSV of every GA trial's intervals, columns run, test, index, interval_s "
+        "(as 'optimize' writes trial_intervals.csv): the proposed run is also lifted on each "
+        "trial and its claims reported over the trials (over_trials.csv); null: not done.",
+    )
     master_csv: str | None = Field(
         None,
         description="CSV of the master's joints sampled in time, columns t [s], q1 … q7 "
@@ -84,7 +90,7 @@ class MotionConfig(StrictModel):
 
     @model_validator(mode="after")
     def _csv_name(self) -> MotionConfig:
-        for field in ("intervals_csv", "master_csv"):
+        for field in ("intervals_csv", "master_csv", "trial_intervals_csv"):
             value = getattr(self, field)
             if value is not None and not value.endswith(".csv"):
                 raise ValueError(f"{field} must name a .csv file, got {value!r}")
@@ -92,6 +98,13 @@ class MotionConfig(StrictModel):
             raise CrossFieldError(
                 "set either intervals_csv or master_csv (the other to null)",
                 "intervals_csv",
+                "master_csv",
+            )
+        if self.master_csv is not None and self.trial_intervals_csv is not None:
+            raise CrossFieldError(
+                "trial_intervals_csv lifts GA trials of the eq (30) path; with master_csv "
+                "set it to null",
+                "trial_intervals_csv",
                 "master_csv",
             )
         return self

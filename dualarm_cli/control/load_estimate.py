@@ -36,6 +36,7 @@ import pinocchio as pin
 from dualarm_cli.control.load_ramp import smoothstep
 from dualarm_cli.control.reference import ErrorBounds, JointReference
 from dualarm_cli.errors import ModelError
+from dualarm_cli.numerics import least_squares, matmul, matvec, min_norm_solve, norm, solve_spd
 from dualarm_cli.robot.model import NQ, Arm
 from dualarm_cli.robot.payload import FlangePayload, StackedArms, arm_with_payload
 
@@ -117,7 +118,7 @@ class LoadEstimator:
         out = []
         for i, arm in enumerate(self.arms):
             J = self._jacobian(arm, q0[NQ * i : NQ * (i + 1)])
-            out.append(np.linalg.pinv(J) @ np.array([0, 0, self.timing.lift_height_m, 0, 0, 0]))
+            out.append(min_norm_solve(J, np.array([0, 0, self.timing.lift_height_m, 0, 0, 0])))
         return np.concatenate(out)
 
     @staticmethod
@@ -127,7 +128,7 @@ class LoadEstimator:
             arm.model, arm.data, np.asarray(q, float), arm.flange_id, pin.LOCAL_WORLD_ALIGNED
         )
         R = arm.T_world_base[:3, :3]
-        return np.vstack([R @ J[:3], R @ J[3:]])
+        return np.vstack([matmul(R, J[:3]), matmul(R, J[3:])])
 
     def start(self, reference: JointReference, bounds: ErrorBounds | None, dt: float) -> None:
         self.inner.start(reference, bounds, dt)
@@ -149,8 +150,9 @@ class LoadEstimator:
             sl = slice(NQ * i, NQ * (i + 1))
             J = self._jacobian(arm, reference.q[0, sl])
             self.jz[i, sl] = J[2]
-            compliance = J @ np.diag(1.0 / self.kp[sl]) @ J.T  # flange compliance of the PD
-            self.ki[i] = self.timing.integral_rate_rad_s * np.linalg.inv(compliance)[2, 2]
+            compliance = matmul(J / self.kp[sl], J.T)  # J K_p⁻¹ Jᵀ: flange compliance of the PD
+            stiffness_z = solve_spd(compliance, np.eye(6)[2])[2]  # (compliance⁻¹)[2, 2]
+            self.ki[i] = self.timing.integral_rate_rad_s * stiffness_z
         self.force = np.zeros(len(self.arms))
         self.sum_tau, self.sum_q, self.count = np.zeros(n), np.zeros(n), 0
         self.loaded: list[Arm] = []
@@ -165,8 +167,8 @@ class LoadEstimator:
         q_s = q - shift
         tau = self.inner.torque(k, q_s, dq - (keep * self.rate[k]) * self.dq_offset).copy()
         if k < self.k_estimate:
-            self.force -= (self.dt * self.ki) * (self.jz @ (q_s - self._q_d[k]))
-        tau += keep * (self.force @ self.jz)
+            self.force -= (self.dt * self.ki) * matvec(self.jz, q_s - self._q_d[k])
+        tau += keep * matvec(self.jz.T, self.force)
         if self.k_measure <= k < self.k_estimate:
             self.sum_tau += tau
             self.sum_q += q
@@ -189,10 +191,10 @@ class LoadEstimator:
             sl = slice(NQ * i, NQ * (i + 1))
             external = arm.gravity(q[sl]) - tau[sl]  # = Jᵀ f, f the box's wrench on the flange
             J = self._jacobian(arm, q[sl])
-            f, *_ = np.linalg.lstsq(J.T, external, rcond=None)
+            f = least_squares(J.T, external)
             shares.append(-f[2] / GRAVITY_M_S2)
             wrenches.append(f)
-            residuals.append(float(np.sqrt(np.mean((J.T @ f - external) ** 2))))
+            residuals.append(norm(matvec(J.T, f) - external) / np.sqrt(len(external)))
         self.estimate = LoadEstimate(
             np.array(shares), np.array(wrenches), np.array(residuals), k * self.dt
         )

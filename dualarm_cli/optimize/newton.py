@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from dualarm_cli import numerics
 from dualarm_cli.optimize.result import BatchFitness, Bounds
 
 
@@ -120,15 +121,15 @@ def newton_pass(
             f_start,
             rows,
             cols,
-            np.log(x0),
-            np.log(lo),
-            np.log(hi),
+            numerics.log(x0),
+            numerics.log(lo),
+            numerics.log(hi),
             iterations,
             step,
             early_stop,
-            np.exp,
+            numerics.exp,
         )  # exp(log x0) may differ from x0 in the last bit: keep x0 where nothing improved
-        best_x = np.where(best_f < f_start, np.exp(best_u), x0)
+        best_x = np.where(best_f < f_start, numerics.exp(best_u), x0)
     if reading == "value":  # the individual as it was is one of the points seen
         keep = best_f < f
         best_x = np.where(keep, best_x, pop[rows, cols])

@@ -28,6 +28,7 @@ from dualarm_cli.pipeline.optimize_tables import (
     REFERENCES,
     history_table,
     paper_table,
+    trial_intervals_table,
     trials_table,
 )
 from dualarm_cli.pipeline.trials import TrialOutcome, TrialTask, run_trials, trial_seeds
@@ -323,7 +324,9 @@ def write_outputs(run, res: OptimizeResult) -> None:
         ),
         markdown=False,
     )
-    for algorithm, label in REFERENCES.items():  # the references' best, for transport (issue 12)
+    if ga:  # every GA trial's reported intervals: the transport claims over the trials
+        run.write_table("trial_intervals", trial_intervals_table(ga), markdown=False)
+    for algorithm, label in REFERENCES.items():  # the references' best, for transport
         done = [o for o in res.outcomes if o.label == label]
         if done:
             x = min(done, key=lambda o: o.parts.total).feasible.intervals

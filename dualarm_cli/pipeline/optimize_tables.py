@@ -75,3 +75,20 @@ def history_table(outcomes: list[TrialOutcome]) -> pd.DataFrame:
         if o.label not in REFERENCES.values()
     ]
     return pd.concat(frames, ignore_index=True)
+
+
+def trial_intervals_table(outcomes: list[TrialOutcome]) -> pd.DataFrame:
+    """Every GA trial's reported (feasible) intervals [s], one row per run, test, interval."""
+    frames = [
+        pd.DataFrame(
+            {
+                "run": o.label,
+                "test": o.trial + 1,
+                "index": np.arange(1, len(o.feasible.intervals) + 1),
+                "interval_s": o.feasible.intervals,
+            }
+        )
+        for o in outcomes
+        if o.label not in REFERENCES.values()
+    ]
+    return pd.concat(frames, ignore_index=True)

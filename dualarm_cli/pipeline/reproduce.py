@@ -49,7 +49,12 @@ STEPS = (
 
 
 def load_profile(path: Path, profile: str, results: Path) -> dict[str, list[str]]:
-    """The ``--set`` overrides of each step for ``profile``, ``{results}`` filled in."""
+    """The ``--set`` overrides of each step for ``profile``, ``{results}`` filled in.
+
+    ``{reference}`` is the committed CI reference (``results/reference`` of the checkout):
+    the CI profile's simulation stages read their intervals from it, so that their tables
+    do not inherit the forks of this run's GA trials.
+    """
     doc = read_yaml(path)
     if profile not in doc:
         raise ConfigError(path, profile, f"unknown profile; profiles are: {', '.join(doc)}")
@@ -65,8 +70,25 @@ def load_profile(path: Path, profile: str, results: Path) -> dict[str, list[str]
             )
         if not isinstance(items, list) or not all(isinstance(i, str) for i in items):
             raise ConfigError(path, f"{profile}.{step}", "must be a list of 'dotted.key=value'")
-        out[step] = [i.replace("{results}", str(results)) for i in items]
+        if any("{reference}" in i for i in items) and not reference_dir().is_dir():
+            raise ConfigError(
+                path,
+                f"{profile}.{step}",
+                f"reads the CI reference {reference_dir()}, which this installation does "
+                "not have; run it from a checkout of the project",
+            )
+        out[step] = [
+            i.replace("{results}", str(results)).replace("{reference}", str(reference_dir()))
+            for i in items
+        ]
     return out
+
+
+def reference_dir() -> Path:
+    """The committed CI reference tables, ``results/reference`` beside the package."""
+    from dualarm_cli.resources import PACKAGE_DIR
+
+    return PACKAGE_DIR.parent / "results" / "reference"
 
 
 def _stage_runner(stage: str) -> Callable[..., dict]:

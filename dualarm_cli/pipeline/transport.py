@@ -33,6 +33,7 @@ from dualarm_cli.pipeline import controllers
 from dualarm_cli.pipeline.master_csv import check_master_csv
 from dualarm_cli.pipeline.transport_outputs import write_outputs
 from dualarm_cli.pipeline.transport_run import build_tasks, run_transport, scene_for
+from dualarm_cli.pipeline.transport_trials import lift_over_trials
 from dualarm_cli.pipeline.transport_types import (
     MasterTiming,
     RunOutcome,
@@ -104,14 +105,23 @@ def read_intervals(path: str, n: int) -> np.ndarray:
 
 
 def master_timing(
-    cfg: TransportStageConfig, waypoints: np.ndarray, cache: ResultCache | None = None
+    cfg: TransportStageConfig,
+    waypoints: np.ndarray,
+    cache: ResultCache | None = None,
+    given: tuple[np.ndarray, str] | None = None,
 ) -> MasterTiming:
     """Reads the intervals, or optimizes them on the spot (seed ``cfg.seed``, the best of
-    ``motion.optimize_trials`` trials, seeded as ``optimize`` seeds them)."""
+    ``motion.optimize_trials`` trials, seeded as ``optimize`` seeds them).
+
+    ``given``: intervals [s] (n,) and a description of where they come from, used instead
+    (the lifts over every trial of :mod:`.transport_trials`).
+    """
     from dualarm_cli.pipeline.trials import TrialTask, run_trials, trial_seeds
 
     fitness = make_fitness(waypoints, cfg.trajectory.to_settings())
-    if cfg.motion.intervals_csv is not None:
+    if given is not None:
+        x, source = np.asarray(given[0], float), given[1]
+    elif cfg.motion.intervals_csv is not None:
         x = read_intervals(cfg.motion.intervals_csv, cfg.planner.n_steps)
         source = f"file {cfg.motion.intervals_csv}"
     else:
@@ -191,6 +201,11 @@ def prepare(cfg: TransportStageConfig, cache: ResultCache | None = None) -> Tran
             PlanStageConfig(robot=cfg.robot, planner=cfg.planner), dual
         ).waypoints.q_left
         timing = master_timing(cfg, q_waypoints, cache)
+    return setup_for(cfg, dual, timing)
+
+
+def setup_for(cfg: TransportStageConfig, dual: DualArm, timing: MasterTiming) -> TransportSetup:
+    """Both arms' reference, bounds and simulation settings for a master timing."""
     sim, p = cfg.simulation, cfg.planner
     dt = sim.substeps * sim.timestep_s
     ref = dual_reference(
@@ -239,7 +254,9 @@ def compute_transport(
     advance()
     runs = list(cfg.runs)
     outs = map_shared(_run_item, setup, runs, jobs, lambda i, out: advance())
-    return TransportResult(setup, {run.name: out for run, out in zip(runs, outs, strict=True)})
+    over = lift_over_trials(setup, jobs) if cfg.motion.trial_intervals_csv else None
+    outcomes = {run.name: out for run, out in zip(runs, outs, strict=True)}
+    return TransportResult(setup, outcomes, over)
 
 
 def run_from_cli(

@@ -21,6 +21,7 @@ from dualarm_cli.errors import RenderUnavailableError
 from dualarm_cli.pipeline import transport_tables as tables
 from dualarm_cli.pipeline.control_outputs import FigureTask, draw_figure
 from dualarm_cli.pipeline.transport_run import scene_for
+from dualarm_cli.pipeline.transport_trials import summarize as summarize_trials
 from dualarm_cli.pipeline.transport_types import TransportResult
 from dualarm_cli.pipeline.transport_verdicts import verdicts
 from dualarm_cli.sim.pool import result, shared_pool
@@ -183,6 +184,9 @@ def write_outputs(run_dir, res: TransportResult, jobs: int = 1) -> dict:
         # the labels name each stop here, as in the figures
         summary = tables.summary(setup, res.outcomes, figure_labels, rendering)
         summary.update(verdicts(setup, res.outcomes))
+        if res.over_trials is not None:
+            run_dir.write_table("over_trials", res.over_trials, floatfmt=".4g")
+            summary["over_trials"] = summarize_trials(res.over_trials)
         run_dir.write_json("summary.json", summary)
         for future in drawn:
             result(future)

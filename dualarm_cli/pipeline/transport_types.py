@@ -10,6 +10,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+import pandas as pd
 
 from dualarm_cli.config.transport import TransportRunConfig, TransportStageConfig
 from dualarm_cli.control.load_estimate import LoadEstimate
@@ -120,7 +121,9 @@ class RunOutcome(NamedTuple):
 
 
 class TransportResult(NamedTuple):
-    """The shared setup and every run's outcome by name."""
+    """The shared setup, every run's outcome by name, and the proposed run's claims on
+    every GA trial (:mod:`dualarm_cli.pipeline.transport_trials`; ``None``: not asked)."""
 
     setup: TransportSetup
     outcomes: dict[str, RunOutcome]
+    over_trials: pd.DataFrame | None = None

@@ -27,6 +27,7 @@ import numpy as np
 import pinocchio as pin
 
 from dualarm_cli.errors import IKError
+from dualarm_cli.numerics import inv_se3, matmul, matvec, min_norm_solve, norm
 from dualarm_cli.robot.dual import DualArm
 from dualarm_cli.robot.ik import IKSettings, solve_ik
 from dualarm_cli.robot.model import Arm, se3
@@ -79,8 +80,8 @@ def relative_pose_error(
     dual: DualArm, q_left: np.ndarray, q_right: np.ndarray, T_left_right: np.ndarray
 ) -> float:
     """‖log6(T_left_right⁻¹ · T_world_left⁻¹ T_world_right)‖ of one joint pair."""
-    T_lr = np.linalg.inv(dual.left.fk(q_left)) @ dual.right.fk(q_right)
-    return float(np.linalg.norm(pin.log6(se3(np.linalg.inv(T_left_right) @ T_lr)).vector))
+    T_lr = matmul(inv_se3(dual.left.fk(q_left)), dual.right.fk(q_right))
+    return norm(pin.log6(se3(matmul(inv_se3(T_left_right), T_lr))).vector)
 
 
 def solve_waypoints(
@@ -95,7 +96,7 @@ def solve_waypoints(
     for i, T_wl in enumerate(poses_left):
         q_l[i], r_l[i] = _ik_or_raise(dual.left, T_wl, warm_l, cfg, f"waypoint {i} (left arm)")
         q_r[i], r_r[i] = _ik_or_raise(
-            dual.right, T_wl @ T_lr, warm_r, cfg, f"waypoint {i} (right arm)"
+            dual.right, matmul(T_wl, T_lr), warm_r, cfg, f"waypoint {i} (right arm)"
         )
         rel[i] = relative_pose_error(dual, q_l[i], q_r[i], T_lr)
         warm_l, warm_r = q_l[i], q_r[i]
@@ -108,13 +109,13 @@ def _master_twists(dual: DualArm, q, dq, ddq, T_right_left: pin.SE3):
     """Slave target twist and its derivative from the master's (each (6,))."""
     V_L, A_L = dual.left.flange_twist_accel(q, dq, ddq)
     Ad = T_right_left.action
-    return Ad @ V_L, Ad @ A_L
+    return matvec(Ad, V_L), matvec(Ad, A_L)
 
 
 def _residuals(arm: Arm, q_r, dq_r, ddq_r, V_R, A_R) -> tuple[float, float]:
     J = arm.jacobian_local(q_r)
     _, drift = arm.flange_twist_accel(q_r, dq_r, np.zeros(7))
-    return float(np.linalg.norm(J @ dq_r - V_R)), float(np.linalg.norm(J @ ddq_r + drift - A_R))
+    return norm(matvec(J, dq_r) - V_R), norm(matvec(J, ddq_r) + drift - A_R)
 
 
 def _repeats_previous(*samples) -> np.ndarray:
@@ -154,21 +155,19 @@ def slave_motion_exact(
         residuals: Also compute the grasp residuals; ``False`` leaves them NaN (the
             transport reference uses only ``dq`` and ``ddq``).
     """
-    T_rl = se3(np.linalg.inv(T_left_right))
+    T_rl = se3(inv_se3(T_left_right))
     n = len(q_left)
     dq, ddq, tw, ac = np.zeros((n, 7)), np.zeros((n, 7)), np.zeros(n), np.zeros(n)
     if not residuals:
         tw[:], ac[:] = np.nan, np.nan
     repeat = _repeats_previous(q_left, dq_left, ddq_left, q_right)
     new = np.flatnonzero(~repeat)
-    # One batched pinv: LAPACK's SVD and the same products per matrix as pinv of each.
-    J = np.array([dual.right.jacobian_local(q_right[i]) for i in new]).reshape(-1, 6, 7)
-    J_pinv = np.linalg.pinv(J)
-    for k, i in enumerate(new):
+    for i in new:
+        J = dual.right.jacobian_local(q_right[i])
         V_R, A_R = _master_twists(dual, q_left[i], dq_left[i], ddq_left[i], T_rl)
-        dq[i] = J_pinv[k] @ V_R
+        dq[i] = min_norm_solve(J, V_R)
         _, drift = dual.right.flange_twist_accel(q_right[i], dq[i], np.zeros(7))
-        ddq[i] = J_pinv[k] @ (A_R - drift)
+        ddq[i] = min_norm_solve(J, A_R - drift)
         if residuals:
             tw[i], ac[i] = _residuals(dual.right, q_right[i], dq[i], ddq[i], V_R, A_R)
     src = _last_computed(repeat)
@@ -197,7 +196,7 @@ def slave_motion_differential(
     As for :func:`slave_motion_exact`, a sample repeating the previous one's inputs gets
     its outputs copied, and ``residuals=False`` leaves the residuals NaN.
     """
-    T_rl = se3(np.linalg.inv(T_left_right))
+    T_rl = se3(inv_se3(T_left_right))
     n = len(q_left)
     dq, ddq, tw, ac = np.zeros((n, 7)), np.zeros((n, 7)), np.zeros(n), np.zeros(n)
     if not residuals:
@@ -205,11 +204,11 @@ def slave_motion_differential(
     repeat = _repeats_previous(q_left, dq_left, ddq_left, q_right)
     for i in np.flatnonzero(~repeat):
         q_l, q_r = q_left[i], q_right[i]
-        T_next = dual.left.fk(q_l + dq_left[i] * dt) @ T_left_right  # eqs (4)–(6)
+        T_next = matmul(dual.left.fk(q_l + dq_left[i] * dt), T_left_right)  # eqs (4)–(6)
         q_next, _ = _ik_or_raise(dual.right, T_next, q_r, cfg, f"sample {i} (eq 5)")
         dq[i] = (q_next - q_r) / dt
         dq_l_a = dq_left[i] * dt_a + 0.5 * ddq_left[i] * dt_a**2  # eq (7)
-        T_next_a = dual.left.fk(q_l + dq_l_a) @ T_left_right
+        T_next_a = matmul(dual.left.fk(q_l + dq_l_a), T_left_right)
         q_next_a, _ = _ik_or_raise(dual.right, T_next_a, q_r, cfg, f"sample {i} (eq 7)")
         ddq[i] = 2.0 * (q_next_a - q_r - dq[i] * dt_a) / dt_a**2
         if residuals:
@@ -241,7 +240,11 @@ def slave_joint_path(
             out[i] = out[i - 1]
             continue
         out[i], _ = _ik_or_raise(
-            dual.right, dual.left.fk(q_l) @ T_left_right, warm, cfg, f"sample {i} (right arm)"
+            dual.right,
+            matmul(dual.left.fk(q_l), T_left_right),
+            warm,
+            cfg,
+            f"sample {i} (right arm)",
         )
         warm = out[i]
     return out

@@ -1,12 +1,13 @@
 """The dual-arm reference in time: hold, the planned motion, hold (paper §4.3, §6).
 
 The master's joint trajectory is the clamped quintic through its waypoints at the given
-time intervals (zero velocity and acceleration at both ends, paper §5.2); scipy's
-``make_interp_spline`` evaluates it, the same spline the optimizer's batched one is
-tested against. The slave follows through the fixed grasp (§2): joints by warm-started
-IK at every sample, velocities and accelerations by the exact twist map or by the paper's
-differential method (:mod:`dualarm_cli.planning.master_slave`). Before and after the
-motion both arms hold their first and last waypoints.
+time intervals (zero velocity and acceleration at both ends, paper §5.2), evaluated by
+the optimizer's own spline (:mod:`dualarm_cli.trajectory.bspline`, tested against scipy's
+``make_interp_spline``), whose arithmetic has the same bits on every CPU. The slave
+follows through the fixed grasp (§2): joints by warm-started IK at every sample,
+velocities and accelerations by the exact twist map or by the paper's differential
+method (:mod:`dualarm_cli.planning.master_slave`). Before and after the motion both arms
+hold their first and last waypoints.
 """
 
 from __future__ import annotations
@@ -14,7 +15,6 @@ from __future__ import annotations
 from typing import Literal, NamedTuple
 
 import numpy as np
-from scipy.interpolate import BSpline, make_interp_spline
 
 from dualarm_cli.planning.master_slave import (
     slave_joint_path,
@@ -23,6 +23,7 @@ from dualarm_cli.planning.master_slave import (
 )
 from dualarm_cli.robot.dual import DualArm
 from dualarm_cli.robot.ik import IKSettings
+from dualarm_cli.trajectory.bspline import QuinticSplines, fit
 
 
 class DualReference(NamedTuple):
@@ -46,11 +47,26 @@ class DualReference(NamedTuple):
     motion_end_s: float
 
 
-def clamped_quintic(t: np.ndarray, q: np.ndarray) -> BSpline:
+class ClampedQuintic(NamedTuple):
+    """A clamped quintic through waypoints at given times; call it as ``spline(t, order)``.
+
+    Attributes:
+        start_s: Time of the first waypoint [s].
+        spline: The spline, times measured from ``start_s``.
+    """
+
+    start_s: float
+    spline: QuinticSplines
+
+    def __call__(self, t: np.ndarray, order: int = 0) -> np.ndarray:
+        """Derivative ``order`` (0–3) at times ``t`` [s] (T,), clamped to the motion: (T, J)."""
+        return self.spline(np.asarray(t, float) - self.start_s, order)
+
+
+def clamped_quintic(t: np.ndarray, q: np.ndarray) -> ClampedQuintic:
     """Quintic interpolating spline of ``q`` (n, 7) at times ``t`` (n,), zero end vel/acc."""
-    zeros = np.zeros(q.shape[1])
-    bc = ([(1, zeros), (2, zeros)], [(1, zeros), (2, zeros)])
-    return make_interp_spline(t, q, k=5, bc_type=bc)
+    t = np.asarray(t, float)
+    return ClampedQuintic(float(t[0]), fit(np.diff(t), np.asarray(q, float)))
 
 
 def master_reference(

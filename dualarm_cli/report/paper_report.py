@@ -20,7 +20,10 @@ from dualarm_cli import paper
 from dualarm_cli.errors import DualarmError
 from dualarm_cli.io import atomic_write_text, markdown_table, replace_between_markers
 from dualarm_cli.report.provenance import provenance
-from dualarm_cli.report.verdicts import PARTLY, WITHIN, markdown, verdicts
+from dualarm_cli.report.verdicts import PARTLY, WITHIN, Verdict, markdown, verdicts
+
+#: The verdict rows of REPORT.md as a table, beside it.
+VERDICTS_CSV = "verdicts.csv"
 
 #: Medians of the paper's Tables 1 and 2 (dualarm_cli.paper), by run label.
 PAPER_TABLE1 = {run: paper.TABLES[run].median_best for run in paper.TABLE1_RUNS}
@@ -361,6 +364,9 @@ def write_report(root: Path) -> Path:
     )
     path = root / "REPORT.md"
     atomic_write_text(path, text)
+    # the same rows as a table, so that `dualarm compare` checks every verdict exactly
+    verdict_table = pd.DataFrame(rows, columns=list(Verdict._fields))
+    atomic_write_text(root / VERDICTS_CSV, verdict_table.to_csv(index=False))
     sync_readme(root, rows)
     return path
 

@@ -25,6 +25,9 @@ MISSING = "—"
 WITHIN, PARTLY = 1.10, 1.25
 #: "Far larger": the baseline's max |e1| at least this many times the proposed law's.
 FAR = 2.0
+#: A measured figure this close to its claim's bound (relative) is flagged as marginal.
+NEAR = 0.05
+PARTLY_WORD = "partly"
 
 
 class Verdict(NamedTuple):
@@ -150,6 +153,19 @@ def control_rows(root: Path) -> list[Verdict]:
     ]
 
 
+def near_bound(value: float, bound: float) -> bool:
+    """Whether ``value`` lies within :data:`NEAR` (relative) of the claim's ``bound``."""
+    return bool(value == value and abs(value - bound) <= NEAR * abs(bound))
+
+
+def _over_trials(best: str, trials: dict[str, Any]) -> tuple[str, str]:
+    """``ours`` and ``holds`` of a claim measured on every GA trial's lift."""
+    k, n = int(trials["holds"]), int(trials["trials"])
+    span = f"{_fmt(trials['min'], 3)}–{_fmt(trials['max'], 3)}"
+    holds = "yes" if k == n else ("no" if k == 0 else PARTLY_WORD)
+    return f"{best}; holds in {k} of {n} trials, {span}", holds
+
+
 def transport_rows(root: Path) -> list[Verdict]:
     """Each error bound of §6 per arm of the proposed run, and the 10 kg lift."""
     claims = _csv(root / "transport" / "claims.csv")
@@ -162,6 +178,12 @@ def transport_rows(root: Path) -> list[Verdict]:
         ("max_abs_e2_rad_s", "max |e2|", f"≤ {t.max_velocity_error_rad_s:g} rad/s"),
         ("mean_abs_e2_rad_s", "mean |e2|", f"< {t.mean_velocity_error_rad_s:g} rad/s"),
     ]
+    limits = {
+        "max_abs_e1_rad": t.max_position_error_rad,
+        "max_abs_e2_rad_s": t.max_velocity_error_rad_s,
+        "mean_abs_e2_rad_s": t.mean_velocity_error_rad_s,
+    }
+    over = s.get("over_trials") or {}
     rows = []
     for arm in ("left", "right"):
         for key, name, bound in bounds:
@@ -172,14 +194,20 @@ def transport_rows(root: Path) -> list[Verdict]:
                 hit = sel.iloc[0] if len(sel) else None
             ours = _fmt(float(hit["ours"]), 3) if hit is not None else MISSING
             met = str(hit["met"]).lower() == "true" if hit is not None else None
-            rows.append(
-                Verdict(
-                    f"10 kg lift, {arm} arm ({prop}): {name}",
-                    bound,
-                    ours,
-                    MISSING if met is None else ("yes" if met else "no"),
-                    docs,
+            holds = MISSING if met is None else ("yes" if met else "no")
+            trials = over.get(f"{arm}/{key}")
+            if hit is not None:
+                value = float(hit["ours"])
+                # four digits near the bound: 0.00397 and 0.00403 both print as 0.004 in three
+                near = near_bound(value, limits[key])
+                notes = (["best trial"] if trials else []) + (
+                    [f"within {NEAR:.0%} of the bound"] if near else []
                 )
+                ours = _fmt(value, 4 if near else 3) + (f" ({', '.join(notes)})" if notes else "")
+                if trials:  # the claim over every GA trial, not one
+                    ours, holds = _over_trials(ours, trials)
+            rows.append(
+                Verdict(f"10 kg lift, {arm} arm ({prop}): {name}", bound, ours, holds, docs)
             )
     rise, tilt = s.get("proposed_box_height_change_m"), s.get("proposed_box_max_tilt_deg")
     ok = s.get("proposed_lift_within_target"), s.get("proposed_tilt_within_target")

@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dualarm_cli.numerics import inv_se3, matmul
 from dualarm_cli.robot.model import Arm, translation
 from dualarm_cli.robot.spec import DualArmSpec
 
@@ -27,7 +28,7 @@ class DualArm:
     @property
     def T_left_right(self) -> np.ndarray:
         """Fixed grasp ``T_left_right = T_world_left⁻¹ T_world_right`` at the start (eq 3)."""
-        return np.linalg.inv(self.left.fk(self.q_left_start)) @ self.right.fk(self.q_right_start)
+        return matmul(inv_se3(self.left.fk(self.q_left_start)), self.right.fk(self.q_right_start))
 
 
 def build_dual_arm(cfg: DualArmSpec | None = None) -> DualArm:

@@ -14,6 +14,7 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
+from dualarm_cli.numerics import inv_se3, matmul, matvec, solve_spd
 from dualarm_cli.robot.model import Arm, se3, vector_norm
 from dualarm_cli.robot.spec import IKSettings
 
@@ -36,7 +37,7 @@ class IKResult(NamedTuple):
 
 def pose_error(arm: Arm, q: np.ndarray, T_world_target: np.ndarray) -> np.ndarray:
     """Body-frame SE(3) error ``log6(T_world_flange⁻¹ T_world_target)`` (6,)."""
-    iMd = se3(np.linalg.inv(arm.fk(q)) @ T_world_target)
+    iMd = se3(matmul(inv_se3(arm.fk(q)), T_world_target))
     return pin.log6(iMd).vector
 
 
@@ -51,7 +52,7 @@ def solve_ik(
     cfg = cfg or IKSettings()
     lower, upper = arm.limits.q_lower, arm.limits.q_upper
     q = np.asarray(q0, float).clip(lower, upper)
-    target = se3(arm.T_base_world @ T_world_target)
+    target = se3(matmul(arm.T_base_world, T_world_target))
     model, data, fid = arm.model, arm.data, arm.flange_id
     err_norm = np.inf
     for it in range(cfg.max_iterations + 1):
@@ -61,9 +62,11 @@ def solve_ik(
         err_norm = vector_norm(err)
         if err_norm <= cfg.tolerance or it == cfg.max_iterations:
             break
-        J = -pin.Jlog6(iMd.inverse()) @ pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL)
+        J = -matmul(
+            pin.Jlog6(iMd.inverse()), pin.computeFrameJacobian(model, data, q, fid, pin.LOCAL)
+        )
         lam = cfg.damping + 1e-4 * err_norm**2
-        dq = -J.T @ np.linalg.solve(J @ J.T + lam * _EYE6, err)
+        dq = -matvec(J.T, solve_spd(matmul(J, J.T) + lam * _EYE6, err))
         step = np.abs(dq).max()
         if step > cfg.max_step_rad:
             dq *= cfg.max_step_rad / step

@@ -9,7 +9,6 @@ thin, shape-checked wrappers returning numpy arrays in world or flange (``LOCAL`
 from __future__ import annotations
 
 import functools
-import math
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -19,6 +18,7 @@ import pinocchio as pin
 
 from dualarm_cli._mujoco import mujoco
 from dualarm_cli.errors import ModelError
+from dualarm_cli.numerics import inv_se3, matmul, norm
 from dualarm_cli.robot.iiwa14_data import N_JOINTS
 
 MODEL_DIR = Path(__file__).parent / "models"
@@ -104,10 +104,9 @@ def se3(T: np.ndarray) -> pin.SE3:
 
 
 def vector_norm(v: np.ndarray) -> float:
-    """``‖v‖`` of a float vector exactly as ``np.linalg.norm`` computes it, ``sqrt(v · v)``
-    (the same dot product, a correctly rounded square root), without its argument
-    handling: IK and the replay of a lift call it at every iteration or recorded state."""
-    return math.sqrt(v.dot(v))
+    """``‖v‖ = sqrt(v · v)`` of a float vector (:func:`dualarm_cli.numerics.norm`: the same
+    bits on every CPU): IK and the replay of a lift call it at every iteration or state."""
+    return norm(v)
 
 
 def translation(xyz) -> np.ndarray:
@@ -143,12 +142,12 @@ class Arm:
     @functools.cached_property
     def T_base_world(self) -> np.ndarray:
         """``T_world_base⁻¹`` (4, 4), inverted once (IK maps every target through it)."""
-        return np.linalg.inv(self.T_world_base)
+        return inv_se3(self.T_world_base)
 
     def fk(self, q: np.ndarray) -> np.ndarray:
         """Flange pose ``T_world_flange`` (4, 4) at joints ``q`` [rad] (7,)."""
         pin.framesForwardKinematics(self.model, self.data, np.asarray(q, float))
-        return self.T_world_base @ self.data.oMf[self.flange_id].homogeneous
+        return matmul(self.T_world_base, self.data.oMf[self.flange_id].homogeneous)
 
     def jacobian_local(self, q: np.ndarray) -> np.ndarray:
         """Body Jacobian of the flange (6, 7), rows (v, ω) in the flange frame."""

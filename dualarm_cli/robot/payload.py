@@ -28,6 +28,7 @@ import numpy as np
 import pinocchio as pin
 
 from dualarm_cli.errors import ModelError
+from dualarm_cli.numerics import inv_se3, matmul
 from dualarm_cli.robot.model import NQ, Arm
 
 BoxModel = Literal["none", "half_at_grasp", "half_at_centre"]
@@ -79,7 +80,7 @@ def box_share(
     if box_model == "half_at_grasp":
         return FlangePayload(half, np.zeros(3), np.zeros((3, 3)))
     R = np.asarray(T_flange_box, float)[:3, :3]
-    inertia = R @ (0.5 * np.asarray(box_inertia_kgm2, float)) @ R.T
+    inertia = matmul(matmul(R, 0.5 * np.asarray(box_inertia_kgm2, float)), R.T)
     return FlangePayload(half, np.asarray(T_flange_box, float)[:3, 3].copy(), inertia)
 
 
@@ -120,7 +121,7 @@ class StackedArms:
             frame.name = "right_" + frame.name
         for i in range(1, child.njoints):
             child.names[i] = "right_" + child.names[i]
-        T_left_right = np.linalg.inv(left.T_world_base) @ right.T_world_base
+        T_left_right = matmul(inv_se3(left.T_world_base), right.T_world_base)
         placement = pin.SE3(T_left_right[:3, :3].copy(), T_left_right[:3, 3].copy())
         self.model = pin.appendModel(left.model, child, 0, placement)
         self.model.armature = np.concatenate([left.model.armature, right.model.armature])

@@ -16,6 +16,7 @@ from typing import NamedTuple
 import numpy as np
 
 from dualarm_cli._mujoco import mujoco
+from dualarm_cli.numerics import matvec
 from dualarm_cli.robot.model import vector_norm
 from dualarm_cli.sim.dual_scene import SIDES, SceneIndex, box_pose, grasp_forces, squeeze_force
 
@@ -101,8 +102,8 @@ def weld_violation(m: mujoco.MjModel, d: mujoco.MjData, weld: int) -> tuple[floa
     ``q_rel⁻¹ (q1⁻¹ q2)`` with ``q_rel = eq_data[6:10]``.
     """
     b1, b2 = m.eq_obj1id[weld], m.eq_obj2id[weld]
-    p1 = d.xpos[b1] + d.xmat[b1].reshape(3, 3) @ m.eq_data[weld, 3:6]
-    p2 = d.xpos[b2] + d.xmat[b2].reshape(3, 3) @ m.eq_data[weld, 0:3]
+    p1 = d.xpos[b1] + matvec(d.xmat[b1].reshape(3, 3), m.eq_data[weld, 3:6])
+    p2 = d.xpos[b2] + matvec(d.xmat[b2].reshape(3, 3), m.eq_data[weld, 0:3])
     q1_inv, rel, err, rel_inv = np.zeros(4), np.zeros(4), np.zeros(4), np.zeros(4)
     mujoco.mju_negQuat(q1_inv, d.xquat[b1])
     mujoco.mju_mulQuat(rel, q1_inv, d.xquat[b2])

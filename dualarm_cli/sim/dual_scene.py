@@ -15,6 +15,7 @@ import numpy as np
 
 from dualarm_cli._mujoco import mujoco
 from dualarm_cli.errors import ModelError
+from dualarm_cli.numerics import dot, matvec, norm
 from dualarm_cli.robot.model import MODEL_DIR
 
 SCENE_XML = MODEL_DIR / "dual_arm_scene.xml"
@@ -121,7 +122,7 @@ def engage_grasp(m: mujoco.MjModel, d: mujoco.MjData, idx: SceneIndex) -> None:
         mujoco.mju_negQuat(q1_inv, d.xquat[b1])
         mujoco.mju_mulQuat(rel_quat, q1_inv, d.xquat[idx.box_body])
         m.eq_data[e, 0:3] = 0.0  # anchor at the box's origin
-        m.eq_data[e, 3:6] = R1.T @ (d.xpos[idx.box_body] - d.xpos[b1])
+        m.eq_data[e, 3:6] = matvec(R1.T, d.xpos[idx.box_body] - d.xpos[b1])
         m.eq_data[e, 6:10] = rel_quat
         d.eq_active[e] = 1
     mujoco.mj_forward(m, d)
@@ -153,7 +154,7 @@ def grasp_forces(m: mujoco.MjModel, d: mujoco.MjData, idx: SceneIndex) -> dict[s
     out = {}
     for side in SIDES:
         rows = equality & (ids == idx.welds[side])
-        f = J[rows].T @ force[rows]
+        f = matvec(J[rows].T, force[rows])
         out[side] = f[idx.box_dof : idx.box_dof + 3].copy()
     return out
 
@@ -172,5 +173,5 @@ def squeeze_force(
     f = grasp_forces(m, d, idx) if forces is None else forces
     p_l = d.site_xpos[idx.box_grasp_sites["left"]]
     p_r = d.site_xpos[idx.box_grasp_sites["right"]]
-    e = (p_r - p_l) / np.linalg.norm(p_r - p_l)
-    return float((f["left"] - f["right"]) @ e / 2.0)
+    e = (p_r - p_l) / norm(p_r - p_l)
+    return float(dot(f["left"] - f["right"], e) / 2.0)

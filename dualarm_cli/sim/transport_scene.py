@@ -25,6 +25,7 @@ import numpy as np
 
 from dualarm_cli._mujoco import mujoco
 from dualarm_cli.errors import ModelError
+from dualarm_cli.numerics import inv_se3, matmul, matvec
 from dualarm_cli.sim.dual_scene import (
     SIDES,
     SceneIndex,
@@ -117,7 +118,7 @@ def anchor_at_grasp_sites(m: mujoco.MjModel, d: mujoco.MjData, idx: SceneIndex) 
         e, link, site = idx.welds[side], idx.arms[side].link7, idx.box_grasp_sites[side]
         R_link = d.xmat[link].reshape(3, 3)
         m.eq_data[e, 0:3] = m.site_pos[site]
-        m.eq_data[e, 3:6] = R_link.T @ (d.site_xpos[site] - d.xpos[link])
+        m.eq_data[e, 3:6] = matvec(R_link.T, d.site_xpos[site] - d.xpos[link])
     mujoco.mj_forward(m, d)
 
 
@@ -192,10 +193,15 @@ def build_transport_scene(
         anchor_at_grasp_sites(m, d, idx)
     T_world_box = _pose(d.xpos[idx.box_body], d.xmat[idx.box_body])
     T_flange_box = {
-        side: np.linalg.inv(
-            _pose(d.site_xpos[idx.arms[side].flange_site], d.site_xmat[idx.arms[side].flange_site])
+        side: matmul(
+            inv_se3(
+                _pose(
+                    d.site_xpos[idx.arms[side].flange_site],
+                    d.site_xmat[idx.arms[side].flange_site],
+                )
+            ),
+            T_world_box,
         )
-        @ T_world_box
         for side in SIDES
     }
     inertia = np.diag(m.body_inertia[idx.box_body])

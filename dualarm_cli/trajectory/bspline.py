@@ -20,11 +20,14 @@ Gauss–Legendre integrates ``jerk²`` exactly.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from fractions import Fraction
 
 import numpy as np
 
 from dualarm_cli.errors import DualarmError
+from dualarm_cli.numerics import matmul
 from dualarm_cli.trajectory import banded
 
 #: Power of h in each scaled Hermite coordinate ũ_m (q, q, v, v, a, a).
@@ -35,47 +38,94 @@ GAUSS_NODES = 0.5 + 0.5 * np.array([-np.sqrt(0.6), 0.0, np.sqrt(0.6)])
 GAUSS_WEIGHTS = 0.5 * np.array([5 / 9, 8 / 9, 5 / 9])
 
 
-def _hermite_coefficients() -> np.ndarray:
-    """Monomial coefficients (power k, basis m) of the six quintic Hermite functions on [0, 1]."""
-    k = np.arange(6)
-    rows = []
-    for order in range(3):
-        for s in (0.0, 1.0):
-            falling = np.array([np.prod(np.arange(kk - order + 1, kk + 1)) for kk in k], float)
-            rows.append(np.where(k >= order, falling * s ** np.maximum(k - order, 0), 0.0))
-    return np.linalg.inv(np.array(rows))
+def _falling(k: int, order: int) -> int:
+    """k (k − 1) … (k − order + 1): the factor of s^(k − order) in d^order/ds^order s^k."""
+    return math.prod(range(k - order + 1, k + 1)) if k >= order else 0
 
 
-HERMITE = _hermite_coefficients()
+def _hermite_rational() -> list[list[Fraction]]:
+    """Monomial coefficients C[k][m] (power k, basis m) of the quintic Hermite functions.
+
+    The functions are fixed by their value, slope and curvature at s = 0 and s = 1 (six
+    conditions, the rows of ``A``); ``C = A⁻¹`` is solved here in exact rational arithmetic,
+    so the table is the correctly rounded exact one on any machine (a BLAS inverse differs
+    in its last bits between CPU kernels, and a GA trial forks on any last bit).
+    """
+    A = [
+        [Fraction(_falling(k, order) if (s == 1 or k == order) else 0) for k in range(6)]
+        for order in range(3)
+        for s in (0, 1)
+    ]
+    n = len(A)
+    M = [row + [Fraction(int(i == j)) for j in range(n)] for i, row in enumerate(A)]
+    for col in range(n):  # Gauss–Jordan; exact, so any non-zero pivot will do
+        piv = next(r for r in range(col, n) if M[r][col] != 0)
+        M[col], M[piv] = M[piv], M[col]
+        M[col] = [x / M[col][col] for x in M[col]]
+        for r in range(n):
+            if r != col and M[r][col] != 0:
+                M[r] = [x - M[r][col] * y for x, y in zip(M[r], M[col], strict=True)]
+    return [row[n:] for row in M]
+
+
+_HERMITE_Q = _hermite_rational()
+#: Monomial coefficients (power k, basis m) of the six quintic Hermite functions on [0, 1].
+HERMITE = np.array([[float(x) for x in row] for row in _HERMITE_Q])
+
+
+def _powers(x: np.ndarray, top: int) -> list[np.ndarray]:
+    """x⁰ … x^top by repeated multiplication (``np.power`` rounds differently per SIMD path)."""
+    out = [np.ones_like(x)]
+    for _ in range(top):
+        out.append(out[-1] * x)
+    return out
 
 
 def hermite_basis(s: np.ndarray, order: int) -> np.ndarray:
-    """Derivative ``order`` (0–5) of the Hermite functions at fractions ``s``, shape (6, len(s))."""
-    s = np.asarray(s, float)
-    k = np.arange(6)
-    falling = np.array([np.prod(np.arange(kk - order + 1, kk + 1)) for kk in k], float)
-    mono = np.where(
-        (k >= order)[:, None],
-        falling[:, None] * s[None, :] ** np.maximum(k - order, 0)[:, None],
-        0.0,
-    )
-    return HERMITE.T @ mono
+    """Derivative ``order`` (0–5) of the Hermite functions at fractions ``s``, shape (6, len(s)).
+
+    Summed term by term in a fixed order with elementwise products only (no BLAS, no
+    ``np.power``), so the values are the same bits on every CPU.
+    """
+    s = np.asarray(s, float).ravel()
+    pw = _powers(s, 5)
+    out = np.zeros((6, s.size))
+    for k in range(order, 6):
+        term = float(_falling(k, order)) * pw[k - order]
+        for m in range(6):
+            out[m] += HERMITE[k, m] * term
+    return out
 
 
-#: Jerk stiffness of a unit-length piece: K1_mn = ∫₀¹ H_m''' H_n''' ds (exact by Gauss–Legendre).
-_J3 = hermite_basis(GAUSS_NODES, 3)
-K1 = (_J3 * GAUSS_WEIGHTS) @ _J3.T
+def _jerk_gram() -> np.ndarray:
+    """K1_mn = ∫₀¹ H_m‴ H_n‴ ds, integrated exactly in rationals, then rounded once."""
+    d3 = [[_HERMITE_Q[k][m] * _falling(k, 3) for k in range(3, 6)] for m in range(6)]
+    # ∫₀¹ s^i s^j ds = 1 / (i + j + 1), i and j the powers of s in the third derivatives
+    gram = [
+        [sum(a * b / (i + j + 1) for i, a in enumerate(dm) for j, b in enumerate(dn)) for dn in d3]
+        for dm in d3
+    ]
+    return np.array([[float(x) for x in row] for row in gram])
+
+
+#: Jerk stiffness of a unit-length piece: K1_mn = ∫₀¹ H_m‴ H_n‴ ds (exact, then rounded).
+K1 = _jerk_gram()
 _EXP = POWERS[:, None] + POWERS[None, :] - 5
+
+
+def _inverse_powers(h: np.ndarray, top: int) -> np.ndarray:
+    """h⁰, h⁻¹, …, h^−top by repeated multiplication of 1/h, stacked last: (…, top + 1)."""
+    return np.stack(_powers(1.0 / np.asarray(h, float), top), axis=-1)
 
 
 def piece_stiffness(h: np.ndarray) -> np.ndarray:
     """Jerk stiffness ``K_mn = ∫ d³B_m d³B_n dt`` of pieces of length ``h`` (…,) → (…, 6, 6)."""
-    return K1 * h[..., None, None] ** _EXP
+    return K1 * _inverse_powers(h, 5)[..., -_EXP]
 
 
 def piece_stiffness_dh(h: np.ndarray) -> np.ndarray:
     """Derivative of :func:`piece_stiffness` with respect to ``h``, shape (…, 6, 6)."""
-    return K1 * _EXP * h[..., None, None] ** (_EXP - 1)
+    return K1 * _EXP * _inverse_powers(h, 6)[..., 1 - _EXP]
 
 
 @dataclass(frozen=True)
@@ -118,7 +168,8 @@ class QuinticSplines:
             order: 0 position [rad], 1 velocity [rad/s], 2 acceleration, 3 jerk.
         """
         u = self.scaled_pieces()
-        return (u @ hermite_basis(s, order)) * (self.h**-order)[:, :, None, None]
+        scale = _inverse_powers(self.h, order)[..., order]  # h^-order
+        return matmul(u, hermite_basis(s, order)) * scale[:, :, None, None]
 
     def __call__(self, t: np.ndarray, order: int = 0, member: int = 0) -> np.ndarray:
         """Evaluates one member at times ``t`` [s], shape (T,) → (T, J) (clamped to [0, t_f])."""
@@ -128,12 +179,8 @@ class QuinticSplines:
         h = self.h[member, i]
         s = (t - knots[i]) / h
         u = self.scaled_pieces()[member, i]  # (T, J, 6)
-        basis = (
-            np.stack([hermite_basis(si[None], order)[:, 0] for si in s])
-            if len(s)
-            else (np.zeros((0, 6)))
-        )
-        return np.einsum("tjm,tm->tj", u, basis) * (h**-order)[:, None]
+        basis = hermite_basis(s, order).T  # (T, 6)
+        return np.einsum("tjm,tm->tj", u, basis) * _inverse_powers(h, order)[:, order, None]
 
 
 def piece_vectors(q: np.ndarray, v: np.ndarray, a: np.ndarray, h: np.ndarray) -> np.ndarray:
