@@ -16,6 +16,7 @@ from typing import Annotated
 import typer
 from rich.console import Console
 
+from dualarm_cli import cli_compare
 from dualarm_cli.errors import DualarmError
 
 app = typer.Typer(
@@ -299,30 +300,8 @@ def transport(
     )
 
 
-@app.command()
-def compare(
-    run_dir: Annotated[Path, typer.Argument(help="Folder of the run to check.")],
-    reference_dir: Annotated[Path, typer.Argument(help="Folder of reference tables.")],
-    tolerances: Annotated[
-        Path | None,
-        typer.Option(help="Tolerance YAML (default REFERENCE_DIR/tolerances.yaml)."),
-    ] = None,
-    show_all: Annotated[
-        bool, typer.Option("--all", help="Also list columns that moved within tolerance.")
-    ] = False,
-) -> None:
-    """Compares every result table with a reference; exit 1 on a regression, 2 on bad input."""
-    from dualarm_cli.compare import compare_dirs, render, summary_line
-
-    reports: list = []
-    run_guarded(lambda: reports.append(compare_dirs(run_dir, reference_dir, tolerances)), True)
-    report = reports[0]
-    console = out_console if out_console.is_terminal else Console(width=200)
-    if any(show_all or f.kind != "within" for f in report.findings):
-        console.print(render(report, show_all))
-    console.print(summary_line(report), markup=False, highlight=False)
-    if report.regressed:
-        raise typer.Exit(code=1)
+# compare lives in cli_compare.py (this module only registers it, here: the order of --help)
+app.command()(cli_compare.compare)
 
 
 @app.command()

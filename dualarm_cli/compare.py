@@ -1,143 +1,141 @@
-"""``dualarm compare``: every result table of a run against a reference, column by column.
+"""``dualarm compare``: every result table of a run against a reference, by kind of value.
 
-Implements issue 6 item 3. Tables are the ``*.csv`` files under both folders (recursively,
-hidden folders skipped), matched by relative path. A value passes when
-``|ours − ref| ≤ abs + rel·|ref|`` (numbers; NaN equals NaN) or when it is equal (text).
-Tolerances live beside the reference in ``tolerances.yaml``
-(:mod:`dualarm_cli.config.tolerances`: per table and column glob, absolute and relative;
-row keys; timing columns compared as ratios within an order of magnitude, or skipped).
+Tables are the ``*.csv`` files under both folders (recursively; hidden folders, timings and
+the reference/bench/ci folders of a results folder skipped), matched by relative path and
+read within limits (:mod:`dualarm_cli.compare_read`). Each table's rule in the reference's
+``tolerances.yaml`` (:mod:`dualarm_cli.config.tolerances`) names its class: ``value``
+columns pass value by value when ``|ours − ref| ≤ abs + rel·|ref|``; ``statistic`` columns
+(outcomes of a stochastic search, which a last-bit difference forks) by the median, minimum
+and maximum of each group of rows; ``exact`` columns when equal; timing columns as ratios.
 
-A regression is a value out of tolerance, or a table, column or row of the reference
-missing from the run; tables, columns or rows only in the run are reported, not failed.
+Rows are matched by key columns (the rule's ``key``, else inferred from the reference
+table), by position when a table has none; a key that two rows share is a regression.
+A regression is also a value out of tolerance, NaN against a number, a statistic group on
+one side only, or a table, column or row of the reference missing from the run (or
+unreadable); tables, columns or rows only in the run are reported, not failed. Each
+comparison also records the largest deviation it saw (:class:`Spread`), from which
+``dualarm calibrate`` sets tolerances.
 """
 
 from __future__ import annotations
 
 import fnmatch
-from dataclasses import dataclass, field
 from pathlib import Path
 
-import numpy as np
 import pandas as pd
-from rich import box
-from rich.table import Table
 
+from dualarm_cli.compare_kinds import compare_groups, compare_rows
+from dualarm_cli.compare_read import TableReadError, find_tables, infer_key, read_table
+from dualarm_cli.compare_read import row_labels as _labels
+from dualarm_cli.compare_report import (
+    CompareReport,
+    Finding,
+    file_lines,
+    render,
+    shown,
+    summary_line,
+)
 from dualarm_cli.config.tolerances import (
     TableRule,
+    ToleranceClass,
     Tolerances,
     is_timing_column,
     load_tolerances,
 )
 from dualarm_cli.errors import DualarmError
 
+__all__ = [
+    "CompareReport",
+    "Finding",
+    "compare_dirs",
+    "file_lines",
+    "render",
+    "shown",
+    "summary_line",
+]
 
-@dataclass(frozen=True)
-class Finding:
-    """One thing that moved. ``kind``: regression, missing, extra, timing or within."""
-
-    table: str
-    column: str
-    row: str
-    reference: str
-    ours: str
-    difference: str
-    tolerance: str
-    kind: str
-    count: int = 1
-
-    @property
-    def failed(self) -> bool:
-        return self.kind in ("regression", "missing", "timing")
+SKIP = ToleranceClass(mode="skip")
 
 
-@dataclass
-class CompareReport:
-    """Every finding and what was compared."""
+def column_class(col: str, rule: TableRule, tol: Tolerances) -> tuple[str | None, ToleranceClass]:
+    """(class name, class) of one column: its column rule, the timing rule or its table's.
 
-    run_dir: Path
-    reference_dir: Path
-    findings: list[Finding] = field(default_factory=list)
-    tables: int = 0
-    values: int = 0
-
-    @property
-    def regressed(self) -> bool:
-        return any(f.failed for f in self.findings)
-
-
-#: Folders of a results folder that hold no stage's tables.
-NOT_STAGES = frozenset({"reference", "bench", "ci"})
-
-
-def _tables(root: Path) -> dict[str, Path]:
-    """The stage tables under ``root``: not hidden, not timings, not reference/bench/ci."""
-    out = {}
-    for p in sorted(root.rglob("*.csv")):
-        rel = p.relative_to(root)
-        if any(part.startswith(".") for part in rel.parts) or p.name == "timings.csv":
-            continue
-        if len(rel.parts) > 1 and rel.parts[0] in NOT_STAGES:
-            continue
-        out[rel.as_posix()] = p
-    return out
+    The name is ``None`` for an explicit abs/rel and ``"timing"`` for a timing column.
+    """
+    explicit = next((r for g, r in rule.columns.items() if fnmatch.fnmatchcase(col, g)), None)
+    if explicit is not None:
+        if explicit.skip:
+            return None, SKIP
+        if explicit.class_name is not None:
+            return explicit.class_name, tol.resolve(explicit.class_name)
+        return None, ToleranceClass(mode="value", abs=explicit.abs, rel=explicit.rel)
+    if is_timing_column(col, tol.timing.columns):
+        return "timing", SKIP if tol.timing.mode == "skip" else ToleranceClass(mode="value")
+    name = "skip" if rule.skip else rule.class_name
+    return name, tol.resolve(name)
 
 
-def _read(path: Path) -> pd.DataFrame:
-    try:
-        return pd.read_csv(path)
-    except pd.errors.EmptyDataError:
-        return pd.DataFrame()
+def _key(name: str, ref: pd.DataFrame, ours: pd.DataFrame, rule: TableRule, report):
+    """The key columns of a table (``()``: by position), or None when the run lacks one."""
+    if rule.key is None:
+        key = infer_key(ref)
+    else:
+        key = rule.key
+        absent = [k for k in key if k not in ref.columns]
+        if absent:
+            raise DualarmError(
+                f"{name}: key column(s) {', '.join(absent)} not in the reference table "
+                f"(its columns: {', '.join(map(str, ref.columns[:12]))})"
+            )
+    absent = [k for k in key if k not in ours.columns]
+    if absent:
+        report.findings.append(Finding(name, ", ".join(absent), "key column", kind="missing"))
+        return None
+    return tuple(key)
 
 
-def _fmt(v: object) -> str:
-    if isinstance(v, float | np.floating):
-        return f"{float(v):.10g}"
-    return "" if v is None else str(v)
+def _unique_rows(name: str, df: pd.DataFrame, key, side: str, report) -> pd.DataFrame:
+    """``df`` with one row per key (the first); a key that rows share is a finding."""
+    shared = df.duplicated(subset=list(key), keep=False)
+    if not shared.any():
+        return df
+    labels = _labels(df[shared], key)
+    first = labels[0]
+    report.findings.append(
+        Finding(
+            name,
+            ", ".join(key),
+            first,
+            difference=f"{labels.count(first)} rows in the {side}",
+            tolerance="one row per key",
+            kind="duplicate",
+            count=len(set(labels)),
+        )
+    )
+    return df.drop_duplicates(subset=list(key), keep="first")
 
 
-def _row_labels(df: pd.DataFrame, key: tuple[str, ...] | None) -> list[str]:
-    if key:
-        return [
-            ", ".join(f"{k}={_fmt(v)}" for k, v in zip(key, r, strict=True))
-            for r in df[list(key)].itertuples(index=False)
-        ]
-    labels = [f"row {i + 1}" for i in range(len(df))]
-    text = next((c for c in df.columns if not pd.api.types.is_numeric_dtype(df[c])), None)
-    if text is None:
-        return labels
-    return [f"{lab} ({text}={v})" for lab, v in zip(labels, df[text].astype(str), strict=True)]
-
-
-def _align(ref: pd.DataFrame, ours: pd.DataFrame, key, name: str, report: CompareReport):
+def _align(name: str, ref: pd.DataFrame, ours: pd.DataFrame, key, report):
     """Rows of both in matching order, with their labels; missing/extra rows reported."""
     if key:
-        for df, where in ((ref, "reference"), (ours, "run")):
-            absent = [k for k in key if k not in df.columns]
-            if absent:
-                if where == "reference":
-                    raise DualarmError(f"{name}: key columns {absent} not in the reference table")
-                report.findings.append(
-                    Finding(name, ",".join(absent), "", "", "", "", "", "missing")
-                )
-                return None
-        r_lab, o_lab = _row_labels(ref, key), _row_labels(ours, key)
+        ref = _unique_rows(name, ref, key, "reference", report)
+        ours = _unique_rows(name, ours, key, "run", report)
+        r_lab, o_lab = _labels(ref, key), _labels(ours, key)
         o_index = {lab: i for i, lab in enumerate(o_lab)}
         pairs = [(i, o_index[lab]) for i, lab in enumerate(r_lab) if lab in o_index]
         missing = [lab for lab in r_lab if lab not in o_index]
-        extra = sorted(set(o_lab) - set(r_lab))
+        r_set = set(r_lab)
+        extra = [lab for lab in o_lab if lab not in r_set]
     else:
         n = min(len(ref), len(ours))
-        r_lab = _row_labels(ref, None)
+        r_lab = _labels(ref, ())
         pairs = [(i, i) for i in range(n)]
-        missing, extra = r_lab[n:], _row_labels(ours, None)[n:]
+        missing, extra = r_lab[n:], _labels(ours, ())[n:]
     if missing:
-        report.findings.append(
-            Finding(name, "", missing[0], "", "", "", "", "missing", len(missing))
-        )
+        report.findings.append(Finding(name, "", missing[0], kind="missing", count=len(missing)))
     if extra:
-        report.findings.append(Finding(name, "", extra[0], "", "", "", "", "extra", len(extra)))
-    ri = [p[0] for p in pairs]
-    oi = [p[1] for p in pairs]
+        report.findings.append(Finding(name, "", extra[0], kind="extra", count=len(extra)))
+    ri, oi = [p[0] for p in pairs], [p[1] for p in pairs]
     return (
         ref.iloc[ri].reset_index(drop=True),
         ours.iloc[oi].reset_index(drop=True),
@@ -145,78 +143,28 @@ def _align(ref: pd.DataFrame, ours: pd.DataFrame, key, name: str, report: Compar
     )
 
 
-def _worst(report, name, col, labels, a, b, mask, score, diff, tol_text, kind) -> None:
-    """Adds one finding for the rows in ``mask``: the one of highest ``score``, and a count."""
-    rows = np.flatnonzero(mask)
-    if len(rows):
-        i = rows[np.argmax(score[rows])]
-        report.findings.append(
-            Finding(
-                name, col, labels[i], _fmt(a[i]), _fmt(b[i]), diff[i], tol_text, kind, len(rows)
-            )
-        )
-
-
-def _compare_column(
-    name: str,
-    col: str,
-    r: pd.Series,
-    o: pd.Series,
-    labels: list[str],
-    tol: Tolerances,
-    rule: TableRule,
-    report: CompareReport,
-) -> None:
-    """Compares one column of aligned rows and records what moved (module docstring rules)."""
-    explicit = next((t for g, t in rule.columns.items() if fnmatch.fnmatchcase(col, g)), None)
-    timing = explicit is None and is_timing_column(col, tol.timing.columns)
-    if (explicit and explicit.skip) or (timing and tol.timing.mode == "skip") or len(r) == 0:
+def compare_table(name: str, ref: pd.DataFrame, ours: pd.DataFrame, rule, tol, report) -> None:
+    """Compares one table (both sides read) and records its findings in ``report``."""
+    for col in ref.columns:
+        if col not in ours.columns:
+            report.findings.append(Finding(name, str(col), kind="missing"))
+    for col in ours.columns:
+        if col not in ref.columns:
+            report.findings.append(Finding(name, str(col), kind="extra"))
+    key = _key(name, ref, ours, rule, report)
+    if key is None:
         return
-    report.values += len(r)
-    numeric = all(
-        pd.api.types.is_numeric_dtype(s) and not pd.api.types.is_bool_dtype(s) for s in (r, o)
-    )
-    if not numeric:
-        a = r.astype(str).where(r.notna(), "").to_numpy()
-        b = o.astype(str).where(o.notna(), "").to_numpy()
-        changed = a != b
-        order = -np.arange(len(a), dtype=float)  # first changed row
-        _worst(
-            report,
-            name,
-            col,
-            labels,
-            a,
-            b,
-            changed,
-            order,
-            ["changed"] * len(a),
-            "equal",
-            "regression",
-        )
-        return
-    a, b = r.to_numpy(float), o.to_numpy(float)
-    same = (a == b) | (np.isnan(a) & np.isnan(b))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        if timing:
-            t = tol.timing
-            small = (np.abs(a) < t.floor) & (np.abs(b) < t.floor)
-            ratio = np.where(a != 0, b / a, np.inf)
-            out = ~same & ~small & ~((ratio <= t.max_ratio) & (ratio >= 1 / t.max_ratio))
-            score = np.nan_to_num(np.abs(np.log(np.abs(ratio))), nan=np.inf)
-            diff = [f"×{x:.3g}" for x in ratio]
-            tol_text = f"ratio in [1/{t.max_ratio:g}, {t.max_ratio:g}]"
-            _worst(report, name, col, labels, a, b, out, score, diff, tol_text, "timing")
-            return
-        t = explicit or tol.default
-        delta = np.abs(b - a)
-        allowed = t.abs + t.rel * np.abs(a)
-        out = ~same & ~(delta <= allowed)
-        score = np.nan_to_num(delta / np.maximum(allowed, 1e-300), nan=np.inf)
-    diff = [f"{x:+.3g}" for x in b - a]
-    tol_text = f"{t.abs:g} + {t.rel:g}·|ref|"
-    _worst(report, name, col, labels, a, b, out, score, diff, tol_text, "regression")
-    _worst(report, name, col, labels, a, b, ~same & ~out, delta, diff, tol_text, "within")
+    plan = {
+        c: column_class(c, rule, tol) for c in ref.columns if c in ours.columns and c not in key
+    }
+    plan = {c: p for c, p in plan.items() if p[1].mode != "skip"}
+    by_group = {c: p for c, p in plan.items() if p[1].mode == "statistic" and p[0] != "timing"}
+    r, o, labels = _align(name, ref, ours, key, report)
+    for col, (cname, cls) in plan.items():
+        if col not in by_group:
+            compare_rows(report, name, str(col), r[col], o[col], labels, cname, cls, tol)
+    if by_group:
+        compare_groups(report, name, ref, ours, key, rule, by_group)
 
 
 def compare_dirs(
@@ -225,8 +173,9 @@ def compare_dirs(
     """Compares every table of ``reference_dir`` with the same table of ``run_dir``.
 
     Raises:
-        DualarmError: A folder is missing, the reference has no tables or an unreadable one.
-        ConfigError: The tolerance file is unreadable or has an unknown key.
+        DualarmError: A folder is missing, the reference has no tables or a table that
+            cannot be read, or a rule's key names a column the reference table lacks.
+        ConfigError: The tolerance file is unreadable or not allowed.
     """
     run_dir, reference_dir = Path(run_dir), Path(reference_dir)
     if not run_dir.is_dir():
@@ -237,80 +186,29 @@ def compare_dirs(
     if not reference_dir.is_dir():
         raise DualarmError(f"reference folder not found: {reference_dir}")
     tol = load_tolerances(reference_dir, tolerance_file)
-    ref_tables, our_tables = _tables(reference_dir), _tables(run_dir)
+    ref_tables, our_tables = find_tables(reference_dir), find_tables(run_dir)
     if not ref_tables:
         raise DualarmError(f"no tables (*.csv) under the reference folder {reference_dir}")
     report = CompareReport(run_dir, reference_dir)
-    for name in sorted(set(our_tables) - set(ref_tables)):
-        report.findings.append(Finding(name, "", "", "", "", "", "", "extra"))
+    for name in our_tables:
+        if name not in ref_tables:
+            report.findings.append(Finding(name, kind="extra_file"))
     for name, ref_path in ref_tables.items():
         rule = tol.table_rule(name)
-        if rule.skip:
+        if rule.skip or tol.resolve(rule.class_name).mode == "skip":
             continue
         if name not in our_tables:
-            report.findings.append(Finding(name, "", "", "", "", "", "", "missing"))
+            report.findings.append(Finding(name, kind="missing_file"))
             continue
         try:
-            ref = _read(ref_path)
-        except (pd.errors.ParserError, UnicodeDecodeError, OSError) as exc:
-            raise DualarmError(
-                f"unreadable reference table {ref_path}: {exc}".splitlines()[0]
-            ) from None
+            ref = read_table(ref_path)
+        except TableReadError as exc:
+            raise DualarmError(f"reference table {ref_path} {exc}") from None
         try:
-            ours = _read(our_tables[name])
-        except (pd.errors.ParserError, UnicodeDecodeError, OSError) as exc:
-            report.findings.append(Finding(name, "", "", "", str(exc)[:60], "", "", "missing"))
+            ours = read_table(our_tables[name])
+        except TableReadError as exc:
+            report.findings.append(Finding(name, difference=str(exc), kind="unreadable"))
             continue
         report.tables += 1
-        for col in ref.columns:
-            if col not in ours.columns:
-                report.findings.append(Finding(name, col, "", "", "", "", "", "missing"))
-        for col in ours.columns:
-            if col not in ref.columns:
-                report.findings.append(Finding(name, col, "", "", "", "", "", "extra"))
-        aligned = _align(ref, ours, rule.key, name, report)
-        if aligned is None:
-            continue
-        r, o, labels = aligned
-        for col in (c for c in ref.columns if c in ours.columns):
-            _compare_column(name, col, r[col], o[col], labels, tol, rule, report)
+        compare_table(name, ref, ours, rule, tol, report)
     return report
-
-
-STATUS = {
-    "regression": "[red]FAIL[/]",
-    "timing": "[red]FAIL (timing)[/]",
-    "missing": "[red]FAIL (missing)[/]",
-    "extra": "[yellow]extra[/]",
-    "within": "[green]within[/]",
-}
-
-
-def render(report: CompareReport, show_within: bool = False) -> Table:
-    """A rich table of the findings (within-tolerance moves only with ``show_within``).
-
-    One line per table and column: its worst value, and how many more rows moved.
-    """
-    table = Table(
-        title=f"{report.run_dir} vs reference {report.reference_dir}", box=box.SIMPLE_HEAD
-    )
-    for name in ("table", "column", "row / key", "reference", "ours", "difference", "tolerance"):
-        table.add_column(name, overflow="fold")
-    table.add_column("status", no_wrap=True)
-    for f in report.findings:
-        if f.kind == "within" and not show_within:
-            continue
-        more = f" (+{f.count - 1} more)" if f.count > 1 else ""
-        row = (f.table, f.column, f.row + more, f.reference, f.ours, f.difference, f.tolerance)
-        table.add_row(*row, STATUS[f.kind])
-    return table
-
-
-def summary_line(report: CompareReport) -> str:
-    n = {k: sum(f.kind == k for f in report.findings) for k in ("within", "extra")}
-    failed = sum(f.failed for f in report.findings)
-    verdict = f"{failed} regression(s)" if failed else "no regression"
-    return (
-        f"{verdict}: {report.tables} tables, {report.values} values compared; "
-        f"{n['within']} column(s) moved within tolerance, {n['extra']} extra"
-    )
