@@ -300,8 +300,10 @@ def transport(
     )
 
 
-# compare lives in cli_compare.py (this module only registers it, here: the order of --help)
+# compare and calibrate live in cli_compare.py (this module only registers them, here: the
+# order of --help)
 app.command()(cli_compare.compare)
+app.command()(cli_compare.calibrate)
 
 
 @app.command()

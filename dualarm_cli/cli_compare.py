@@ -1,5 +1,8 @@
-"""The ``dualarm compare`` command (registered by :mod:`.cli`): a run's tables against a
-reference, exit 1 on a regression."""
+"""The ``dualarm compare`` and ``dualarm calibrate`` commands (registered by :mod:`.cli`).
+
+``compare`` checks a run's tables against a reference (exit 1 on a regression);
+``calibrate`` sets the reference's tolerance classes from perturbed re-runs.
+"""
 
 from __future__ import annotations
 
@@ -45,3 +48,53 @@ def compare(
         console.print(line, markup=False, highlight=False, soft_wrap=True)
     if report.regressed:
         raise typer.Exit(code=1)
+
+
+def calibrate(
+    run_dirs: Annotated[
+        list[Path], typer.Argument(help="Folders of perturbed re-runs (BLAS, CPU features, seeds).")
+    ],
+    reference: Annotated[Path, typer.Option(help="Folder of reference tables.")],
+    factor: Annotated[
+        float, typer.Option(help="Tolerance = factor × the largest spread measured (≥ 1).")
+    ] = 3.0,
+    out: Annotated[
+        Path | None,
+        typer.Option(help="File written (default: the tolerance file read).", show_default=False),
+    ] = None,
+    tolerances: TolerancesOpt = None,
+    floor_rel: Annotated[float, typer.Option(help="Least rel written.")] = 1e-12,
+    floor_abs: Annotated[float, typer.Option(help="Least abs written.")] = 1e-15,
+) -> None:
+    """Sets each tolerance class to factor × how far the re-runs moved from the reference."""
+    from rich import box
+    from rich.table import Table
+
+    from dualarm_cli.calibrate import calibrate as run
+    from dualarm_cli.cli import run_guarded
+
+    results: list = []
+    run_guarded(
+        lambda: results.append(
+            run(
+                run_dirs,
+                reference,
+                factor=factor,
+                out=out,
+                tolerance_file=tolerances,
+                floor_rel=floor_rel,
+                floor_abs=floor_abs,
+            )
+        ),
+        True,
+    )
+    cal = results[0]
+    console = _console()
+    table = Table(title=f"{cal.runs} run(s) vs reference {reference}", box=box.SIMPLE_HEAD)
+    for name in ("class", "mode", "before", "after", "measured"):
+        table.add_column(name, overflow="fold")
+    for c in cal.classes:
+        table.add_row(c.name, c.mode, c.before, c.after, c.measured)
+    console.print(table)
+    for line in [*cal.notes, f"wrote {cal.out}"]:
+        console.print(line, markup=False, highlight=False, soft_wrap=True)
