@@ -48,6 +48,14 @@ OutOpt = Annotated[
         show_default=False,
     ),
 ]
+AllowReferenceOpt = Annotated[
+    bool,
+    typer.Option(
+        "--allow-reference",
+        help="Also write inside a reference folder (a folder named reference holding "
+        "tolerances.yaml, e.g. results/reference), which is refused otherwise (default: off).",
+    ),
+]
 QuietOpt = Annotated[
     bool, typer.Option("--quiet", "-q", help="No progress bars or summary (default: off).")
 ]
@@ -118,16 +126,12 @@ def _interrupted_line() -> str:
 
 
 def _out(out: Path | None, default: str | None) -> Path | None:
-    """The output folder (``--out`` or the stage's default), refused at once if unusable.
+    """The output folder: ``--out`` or the stage's default (checked in :func:`_stage`).
 
     ``default=None``: the stage derives it from its config (optimize: one folder per
     experiment) and checks it itself before any work.
     """
-    from dualarm_cli.io import check_output_dir
-
-    if out is None and default is None:
-        return None
-    return check_output_dir(out if out is not None else Path(default))
+    return out if out is not None else (Path(default) if default is not None else None)
 
 
 def _config_path(config: Path | None, stage: str) -> Path:
@@ -138,25 +142,52 @@ def _config_path(config: Path | None, stage: str) -> Path:
     return experiment_path(stage)
 
 
-def _stage(run: Callable[..., dict], stage: str, config: Path | None, set_, *args, **kwargs):
-    """Calls a stage's ``run_from_cli`` with the run's provenance recorded (io.invocation)."""
+def _stage(
+    run: Callable[..., dict],
+    stage: str,
+    config: Path | None,
+    set_,
+    allow_reference: bool,
+    out: Path | None,
+    *args,
+    **kwargs,
+):
+    """Calls a stage's ``run_from_cli`` with the run's provenance recorded (io.invocation).
+
+    The output folder is checked first, before any work, once the experiment file is known
+    (a folder holding it is refused).
+    """
     from dualarm_cli.io import invocation
+    from dualarm_cli.outdir import allowing_reference, check_output_dir
 
     path = _config_path(config, stage)
-    with invocation(path, list(set_ or [])) as written:
-        summary = run(path, list(set_ or []), *args, **kwargs)
+    with invocation(path, list(set_ or [])) as written, allowing_reference(allow_reference):
+        out = check_output_dir(out) if out is not None else None
+        summary = run(path, list(set_ or []), out, *args, **kwargs)
     return {**(summary or {}), "_written": list(written)}
 
 
 @app.command()
 def plan(
-    config: ConfigOpt = None, set_: SetOpt = None, out: OutOpt = None, quiet: QuietOpt = False
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    out: OutOpt = None,
+    quiet: QuietOpt = False,
+    allow_reference: AllowReferenceOpt = False,
 ) -> None:
     """Master path, IK of both arms, slave velocities/accelerations (paper §2, §5.1)."""
     from dualarm_cli.pipeline import plan as stage
 
     run_guarded(
-        lambda: _stage(stage.run_from_cli, "plan", config, set_, _out(out, "results/plan"), quiet),
+        lambda: _stage(
+            stage.run_from_cli,
+            "plan",
+            config,
+            set_,
+            allow_reference,
+            _out(out, "results/plan"),
+            quiet,
+        ),
         quiet,
     )
 
@@ -167,6 +198,7 @@ def optimize(
     set_: SetOpt = None,
     out: OutOpt = None,
     quiet: QuietOpt = False,
+    allow_reference: AllowReferenceOpt = False,
     algorithm: Annotated[
         str | None,
         typer.Option(
@@ -206,6 +238,7 @@ def optimize(
             "optimize",
             config,
             set_,
+            allow_reference,
             _out(out, None),
             quiet,
             algorithm=algorithm,
@@ -226,6 +259,7 @@ def sweep(
     set_: SetOpt = None,
     out: OutOpt = None,
     quiet: QuietOpt = False,
+    allow_reference: AllowReferenceOpt = False,
     jobs: JobsOpt = None,
     scheduler: SchedulerOpt = None,
     no_cache: NoCacheOpt = False,
@@ -239,6 +273,7 @@ def sweep(
             "sweep",
             config,
             set_,
+            allow_reference,
             _out(out, "results/sweep"),
             quiet,
             jobs=jobs,
@@ -255,6 +290,7 @@ def control(
     set_: SetOpt = None,
     out: OutOpt = None,
     quiet: QuietOpt = False,
+    allow_reference: AllowReferenceOpt = False,
     no_cache: NoCacheOpt = False,
 ) -> None:
     """Single-arm barrier-Lyapunov PD versus PD and computed torque in MuJoCo (paper §4, §6)."""
@@ -266,6 +302,7 @@ def control(
             "control",
             config,
             set_,
+            allow_reference,
             _out(out, "results/control"),
             quiet,
             cache=not no_cache,
@@ -280,6 +317,7 @@ def transport(
     set_: SetOpt = None,
     out: OutOpt = None,
     quiet: QuietOpt = False,
+    allow_reference: AllowReferenceOpt = False,
     no_cache: NoCacheOpt = False,
 ) -> None:
     """The 10 kg dual-arm lift in MuJoCo (paper §4.3, §6): Figures 9–10 and a table."""
@@ -291,6 +329,7 @@ def transport(
             "transport",
             config,
             set_,
+            allow_reference,
             _out(out, "results/transport"),
             quiet,
             cache=not no_cache,
@@ -341,11 +380,12 @@ def reproduce(
         list[str] | None, typer.Option(help="Run only these steps (repeatable).")
     ] = None,
     quiet: QuietOpt = False,
+    allow_reference: AllowReferenceOpt = False,
 ) -> None:
     """The whole paper: plan, Tables 1–2, control, transport, then REPORT.md (one display)."""
     from dualarm_cli.pipeline.reproduce import reproduce as run
 
-    run_guarded(lambda: run(results, profile, experiments, quiet, only), quiet)
+    run_guarded(lambda: run(results, profile, experiments, quiet, only, allow_reference), quiet)
 
 
 @app.command()

@@ -7,10 +7,15 @@ new complete run, never a mixture. A run that fails with a
 (replacing an older failed run), marked ``"status": "failed"`` in its manifest: the log
 recorded up to the failure survives and the previous good results stay untouched.
 
-The output folder is checked before any work (:func:`check_output_dir`): a path that is
-a file, lies under a file, or cannot be written is refused at once, and a user's file is
-never renamed or moved. Hidden publishing folders left by runs that were killed (their
-process no longer exists) are removed by the next run into the same folder.
+The output folder is checked before any work (:func:`~dualarm_cli.outdir.check_output_dir`,
+in :mod:`dualarm_cli.outdir`): a run replaces only a folder that is absent, empty or a
+previous run (its ``manifest.json`` has ``stage`` and ``status``), and never the root, the
+home or working folder or a folder above them, a folder holding the experiment file being
+run, the result cache, or a reference (unless ``--allow-reference``); a path that is a
+file, lies under a file, cannot be written or has too long a name is refused at once.
+Symbolic links are resolved first (a run publishes into a link's target), and a user's
+file is never renamed or moved. Hidden publishing folders left by runs that were killed
+(their process no longer exists) are removed by the next run into the same folder.
 
 Re-running with the same config and seed changes nothing but the timing files: wall
 times and real-time factors (:data:`TIMING_KEYS`) are taken out of every table and JSON
@@ -41,7 +46,7 @@ import pandas as pd
 from pydantic import BaseModel
 
 from dualarm_cli.config.base import dump_resolved
-from dualarm_cli.errors import DualarmError, SimulationError
+from dualarm_cli.errors import SimulationError
 from dualarm_cli.io_files import (  # noqa: F401 (part of this module's interface)
     CSV_FLOAT_FORMAT,
     atomic_write_text,
@@ -50,13 +55,19 @@ from dualarm_cli.io_files import (  # noqa: F401 (part of this module's interfac
     save_figure_files,
     write_csv,
 )
+from dualarm_cli.outdir import (  # noqa: F401 (part of this module's interface)
+    FAILED_SUFFIX,
+    OutputError,
+    check_output_dir,
+    remove_stale,
+    swap_into_place,
+    usable_path,
+)
 
 log = logging.getLogger(__name__)
 
 PACKAGES = ("numpy", "scipy", "pin", "mujoco", "pydantic", "pandas", "matplotlib", "typer")
 
-
-FAILED_SUFFIX = ".failed"
 #: What the current command was asked to run (set by the CLI around a stage; see
 #: :func:`invocation`): the experiment file, the ``--set`` overrides, the profile.
 _INVOCATION: contextvars.ContextVar[dict[str, Any] | None] = contextvars.ContextVar(
@@ -116,65 +127,6 @@ def split_timings(obj: Any) -> tuple[Any, Any]:
     return clean, timed or None
 
 
-class OutputError(DualarmError):
-    """The output folder cannot be used (a file, under a file, or not writable)."""
-
-
-def check_output_dir(out_dir: Path, option: str = "--out") -> Path:
-    """Refuses an output folder that cannot receive a run, before any work is done.
-
-    Args:
-        out_dir: The folder a run will publish into (it may not exist yet).
-        option: How the user named it, for the message.
-
-    Raises:
-        OutputError: ``out_dir`` is an existing file, has a file among its ancestors, or
-            its nearest existing ancestor is not a writable folder.
-    """
-    out_dir = Path(out_dir)
-    if out_dir.exists() and not out_dir.is_dir():
-        raise OutputError(f"{option} {out_dir}: is a file, not a folder; choose a folder")
-    probe = out_dir
-    while not probe.exists():
-        if probe.parent == probe:
-            break
-        probe = probe.parent
-    if probe.exists() and not probe.is_dir():
-        raise OutputError(f"{option} {out_dir}: {probe} is a file, so no folder can be made")
-    if not os.access(probe, os.W_OK | os.X_OK):
-        raise OutputError(f"{option} {out_dir}: {probe} is not writable")
-    return out_dir
-
-
-def _pid_alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True  # it exists, under another user
-    return True
-
-
-def remove_stale(out_dir: Path) -> list[Path]:
-    """Removes hidden ``.NAME.tmp-PID``/``.NAME.old-PID`` folders of dead processes."""
-    removed = []
-    parent = out_dir.parent
-    if not parent.is_dir():
-        return removed
-    for kind in ("tmp", "old"):
-        for path in parent.glob(f".{out_dir.name}.{kind}-*"):
-            pid = path.name.rpartition("-")[2]
-            if pid.isdigit() and int(pid) != os.getpid() and not _pid_alive(int(pid)):
-                shutil.rmtree(path, ignore_errors=True) if path.is_dir() else path.unlink(
-                    missing_ok=True
-                )
-                removed.append(path)
-    if removed:
-        log.info("removed %d publishing folder(s) of killed runs beside %s", len(removed), out_dir)
-    return removed
-
-
 def package_versions() -> dict[str, str]:
     out = {"python": platform.python_version()}
     for name in PACKAGES:
@@ -232,7 +184,9 @@ class RunWriter:
         self.stage, self.config, self.seed = stage, config, seed
         remove_stale(self.out_dir)
         self.tmp_dir = self.out_dir.parent / f".{self.out_dir.name}.tmp-{os.getpid()}"
-        if self.tmp_dir.exists():
+        if self.tmp_dir.is_symlink() or self.tmp_dir.is_file():
+            self.tmp_dir.unlink()
+        elif self.tmp_dir.exists():
             shutil.rmtree(self.tmp_dir)
         self.tmp_dir.mkdir(parents=True)
         self.started = time.perf_counter()
@@ -333,15 +287,10 @@ class RunWriter:
         (self.tmp_dir / "manifest.json").write_text(
             json.dumps(self.manifest(status, error), indent=2, default=_json_default) + "\n"
         )
-        dest = self.out_dir if status == "ok" else self.failed_dir
-        if dest.exists() and not dest.is_dir():
-            raise OutputError(f"{dest}: is a file, not a folder; the run is kept in {self.tmp_dir}")
-        old = dest.parent / f".{dest.name}.old-{os.getpid()}"
-        if dest.exists():
-            os.replace(dest, old)
-        os.replace(self.tmp_dir, dest)
-        if old.exists():
-            shutil.rmtree(old)
+        # a link made since the check is followed, never replaced: its target must be a
+        # previous run too (checked again by swap_into_place)
+        dest = usable_path(self.out_dir if status == "ok" else self.failed_dir)
+        swap_into_place(self.tmp_dir, dest)
         log.info("wrote %s", dest)
         published = _PUBLISHED.get()
         if published is not None:

@@ -3,7 +3,8 @@
 Each case names the subcommand's arguments (``{tmp}`` is the test's folder, ``{data}``
 ``tests/data``) and what the one error line must contain: the file or ``--set`` option
 that set the bad value, the field, and what is allowed. Every case also runs with an
-output folder that already holds results, which must be left exactly as they were.
+output folder that already holds a previous run, and beside a user's folders that are not
+runs (``thesis/``, ``mine/plan/``): all must be left exactly as they were.
 """
 
 from __future__ import annotations
@@ -304,6 +305,16 @@ CASES: list[tuple[str, list[str], list[str]]] = [
     ("control-out-is-file", [*C, "--out", "{tmp}/afile"], ["--out", "is a file"]),
     ("transport-out-is-file", [*T, "--out", "{tmp}/afile"], ["--out", "is a file"]),
     ("sweep-out-is-file", [*S, "--out", "{tmp}/afile"], ["--out", "is a file"]),
+    # a folder that is not a previous run (a user's), whatever the stage
+    ("plan-out-not-a-run", [*P, "--out", "{tmp}/thesis"], ["--out {tmp}/thesis", "not empty"]),
+    ("optimize-out-not-a-run", [*O, "--out", "{tmp}/thesis"], ["{tmp}/thesis", "previous run"]),
+    ("control-out-not-a-run", [*C, "--out", "{tmp}/thesis"], ["{tmp}/thesis", "previous run"]),
+    ("transport-out-not-a-run", [*T, "--out", "{tmp}/thesis"], ["{tmp}/thesis", "previous run"]),
+    ("sweep-out-not-a-run", [*S, "--out", "{tmp}/thesis"], ["{tmp}/thesis", "previous run"]),
+    ("plan-out-cwd", [*P, "--out", "."], ["--out .", "working folder"]),
+    ("plan-out-cwd-abs", [*P, "--out", "{tmp}"], ["--out {tmp}:", "working folder"]),
+    ("plan-out-root", [*P, "--out", "/"], ["--out /:", "root"]),
+    ("plan-out-long-name", [*P, "--out", "{tmp}/" + "n" * 300], ["n" * 300, "shorter name"]),
     ("sweep-no-section", [*S, "-c", "{tmp}/sweep_nosweep.yaml"], ["sweep"]),
     (
         "sweep-unknown-axis",
@@ -360,6 +371,16 @@ CASES: list[tuple[str, list[str], list[str]]] = [
         ["reproduce", "--only", "plan", "--results", "{tmp}/afile"],
         ["--results", "is a file"],
     ),
+    (
+        "reproduce-results-cwd",
+        ["reproduce", "--only", "plan", "--results", "."],
+        ["--results .", "working folder"],
+    ),
+    (
+        "reproduce-step-not-a-run",
+        ["reproduce", "--only", "plan", "--results", "{tmp}/mine"],
+        ["--results {tmp}/mine", "plan's folder {tmp}/mine/plan", "previous run"],
+    ),
     ("config-show-bogus", ["config", "show", "bogus"], ["unknown stage", "plan, optimize"]),
     ("config-init-file", ["config", "init", "{tmp}/afile"], ["afile", "is a file"]),
 ]
@@ -375,9 +396,13 @@ def _prepare(tmp: Path) -> None:
     ):
         (tmp / folder / "plan").mkdir(parents=True)
         (tmp / folder / "plan" / "summary.json").write_bytes(FILES[name])
-    good = tmp / "good"
+    good = tmp / "good"  # a previous run
     good.mkdir()
     (good / "summary.json").write_text('{"previous": true}\n')
+    (good / "manifest.json").write_text('{"stage": "plan", "status": "ok"}\n')
+    for folder in ("thesis", "mine/plan"):  # a user's folders, not runs
+        (tmp / folder).mkdir(parents=True)
+        (tmp / folder / "thesis.txt").write_text("a user's work\n")
 
 
 def _snapshot(folder: Path) -> dict[str, bytes]:
@@ -412,6 +437,7 @@ def test_hostile_input_is_one_line_exit_2(tmp_path, monkeypatch, name, args, exp
         argv += ["--out", str(tmp_path / "good")]
     before = _snapshot(tmp_path / "good")
     user_file = (tmp_path / "afile").read_bytes()
+    user_folders = _snapshot(tmp_path / "thesis"), _snapshot(tmp_path / "mine")
     res = runner.invoke(app, argv)
     text = res.output
     assert res.exit_code == 2, f"{name}: exit {res.exit_code}\n{text}"
@@ -423,6 +449,7 @@ def test_hostile_input_is_one_line_exit_2(tmp_path, monkeypatch, name, args, exp
         assert fragment.replace("{tmp}", str(tmp_path)) in lines[0], f"{fragment!r} not in {text}"
     assert _snapshot(tmp_path / "good") == before  # the previous results are untouched
     assert (tmp_path / "afile").read_bytes() == user_file  # the user's file is never moved
+    assert (_snapshot(tmp_path / "thesis"), _snapshot(tmp_path / "mine")) == user_folders
     hidden = [p.name for p in tmp_path.iterdir() if p.name.startswith(".") and "tmp" in p.name]
     assert hidden == []
 

@@ -87,12 +87,26 @@ def reproduce(
     experiments: Path | None = None,
     quiet: bool = False,
     only: list[str] | None = None,
+    allow_reference: bool = False,
 ) -> dict[str, Any]:
     """Runs every step (or ``only`` those) of ``profile`` into ``results`` and the report.
+
+    ``results`` and every step's folder in it are checked before the first step runs
+    (:func:`dualarm_cli.outdir.check_output_dir`); ``allow_reference`` lets them lie in a
+    reference folder.
 
     Returns:
         Per step, its wall time [s] and headline summary; and the report's path.
     """
+    from dualarm_cli.outdir import allowing_reference
+
+    with allowing_reference(allow_reference):
+        return _reproduce(results, profile, experiments, quiet, only)
+
+
+def _reproduce(
+    results: Path, profile: str, experiments: Path | None, quiet: bool, only: list[str] | None
+) -> dict[str, Any]:
     from dualarm_cli.report.paper_report import write_report
 
     if experiments is None:
@@ -108,8 +122,14 @@ def reproduce(
         )
     from dualarm_cli.io import check_output_dir
 
-    check_output_dir(results, "--results")
+    results = check_output_dir(results, "--results", container=True)
     steps = [s for s in STEPS if not only or s.name in only]
+    for step in steps:  # each step replaces its folder: all refused before the first runs
+        check_output_dir(
+            results / step.out,
+            f"--results {results}: {step.name}'s folder",
+            experiment=experiments / step.experiment,
+        )
     done: dict[str, Any] = {"stage": f"reproduce ({profile})"}
     with Progress(
         TextColumn("{task.description}"),
