@@ -14,8 +14,9 @@ home or working folder or a folder above them, a folder holding the experiment f
 run, the result cache, or a reference (unless ``--allow-reference``); a path that is a
 file, lies under a file, cannot be written or has too long a name is refused at once.
 Symbolic links are resolved first (a run publishes into a link's target), and a user's
-file is never renamed or moved. Hidden publishing folders left by runs that were killed
-(their process no longer exists) are removed by the next run into the same folder.
+file is never renamed or moved. The swap holds a lock beside the folder, so two processes
+publishing the same folder take turns. Hidden publishing folders left by runs that were
+killed (their process no longer exists) are removed by the next run into the same folder.
 
 Re-running with the same config and seed changes nothing but the timing files: wall
 times and real-time factors (:data:`TIMING_KEYS`) are taken out of every table and JSON
@@ -288,7 +289,7 @@ class RunWriter:
             json.dumps(self.manifest(status, error), indent=2, default=_json_default) + "\n"
         )
         # a link made since the check is followed, never replaced: its target must be a
-        # previous run too (checked again by swap_into_place)
+        # previous run too (checked again by swap_into_place, under the lock)
         dest = usable_path(self.out_dir if status == "ok" else self.failed_dir)
         swap_into_place(self.tmp_dir, dest)
         log.info("wrote %s", dest)

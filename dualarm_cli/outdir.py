@@ -3,8 +3,8 @@
 A run publishes by replacing its folder wholesale (:meth:`dualarm_cli.io.RunWriter.publish`),
 so the folder must be one this tool made: absent, empty, or a previous run (its
 ``manifest.json`` parses as a JSON object with ``"stage"`` and ``"status"``). Anything
-else is refused with one line (:class:`OutputError`) before any work, and again just
-before the swap. The same holds for ``<out>.failed``, where a
+else is refused with one line (:class:`OutputError`) before any work, and again, under the
+publishing lock, just before the swap. The same holds for ``<out>.failed``, where a
 failed simulation is published.
 
 Refused outright, whatever they hold: the file system's root, the home folder and the
@@ -18,12 +18,16 @@ Symbolic links are resolved before any check, and a run behind a link publishes 
 link's target (a link itself is never moved or removed); a link loop is one line. Every
 name that the run will create must fit the file system's ``NAME_MAX`` with room for the
 hidden publishing names (``.NAME.tmp-PID``, ``.NAME.failed.old-PID``).
+
+Two processes publishing the same folder take turns: the swap (move the previous run
+aside, rename the new one in) holds an exclusive ``flock`` on ``.NAME.lock`` beside it.
 """
 
 from __future__ import annotations
 
 import contextvars
 import errno
+import fcntl
 import json
 import logging
 import os
@@ -127,6 +131,9 @@ def _check(out_dir: Path, option: str, experiment: Path | None, container: bool 
         problem = _unusable(used) or _protected(used, experiment, container)
         if not problem and not container:
             problem = why_not_replaceable(used)
+            if problem:  # confirmed under the lock: not another run's swap caught halfway
+                with publishing_lock(used):
+                    problem = why_not_replaceable(used)
     except OSError as exc:  # e.g. a folder on the way that cannot be read
         problem = f"cannot be checked ({exc.strerror}: {exc.filename}); choose another folder"
     if problem:
@@ -311,20 +318,70 @@ def remove_stale(out_dir: Path) -> list[Path]:
     return removed
 
 
+@contextmanager
+def publishing_lock(dest: Path) -> Iterator[None]:
+    """Holds an exclusive ``flock`` on ``.NAME.lock`` beside ``dest``; removes it after.
+
+    The holder removes the file before it lets go, so a process that was waiting on it
+    may have locked a removed file: it checks that the path is still the file it locked
+    and otherwise starts over on the new one.
+    """
+    path = dest.parent / f".{dest.name}.lock"
+    while True:
+        try:
+            fd = os.open(path, os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
+        except OSError as exc:
+            raise OutputError(
+                f"{dest}: cannot make the lock file {path} ({exc.strerror})"
+            ) from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX)
+            mine = os.fstat(fd)
+            try:
+                now = os.stat(path, follow_symlinks=False)
+            except FileNotFoundError:
+                now = None
+        except BaseException:
+            os.close(fd)
+            raise
+        if now is not None and (now.st_dev, now.st_ino) == (mine.st_dev, mine.st_ino):
+            break
+        os.close(fd)
+    try:
+        yield
+    finally:
+        with suppress(OSError):
+            os.unlink(path)
+        os.close(fd)
+
+
 def swap_into_place(tmp_dir: Path, dest: Path) -> None:
     """Renames the finished ``tmp_dir`` to ``dest``, removing the previous run there.
 
-    ``dest`` is checked again (:func:`why_not_replaceable`), moved aside to
-    ``.NAME.old-PID``, the new folder renamed in, and the old one removed.
+    Under :func:`publishing_lock`: ``dest`` is checked again (:func:`why_not_replaceable`),
+    moved aside to ``.NAME.old-PID``, the new folder renamed in, and the old one removed
+    once the lock is released. A folder that vanishes or appears between the two renames
+    (a writer that takes no lock) is looked at again rather than failing.
 
     Raises:
         OutputError: ``dest`` is no longer the tool's to replace; the run stays in ``tmp_dir``.
     """
     old = dest.parent / f".{dest.name}.old-{os.getpid()}"
-    problem = why_not_replaceable(dest)
-    if problem:
-        raise OutputError(f"{dest}: {problem}; the run is kept in {tmp_dir}")
-    if os.path.lexists(dest):
-        os.replace(dest, old)
-    os.replace(tmp_dir, dest)
+    shutil.rmtree(old, ignore_errors=True)  # ours (by its PID), if an earlier removal failed
+    with publishing_lock(dest):
+        for attempt in range(5):
+            problem = why_not_replaceable(dest)
+            if problem:
+                raise OutputError(f"{dest}: {problem}; the run is kept in {tmp_dir}")
+            with suppress(FileNotFoundError):
+                os.replace(dest, old)
+            try:
+                os.replace(tmp_dir, dest)
+                break
+            except OSError as exc:
+                if exc.errno not in (errno.ENOTEMPTY, errno.EEXIST) or attempt == 4:
+                    with suppress(OSError):  # the previous run back in its place
+                        os.rename(old, dest)
+                    raise
+                shutil.rmtree(old, ignore_errors=True)  # a run published meanwhile replaced it
     shutil.rmtree(old, ignore_errors=True)

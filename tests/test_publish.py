@@ -1,5 +1,5 @@
 """Publishing: folders of killed runs are removed, a kill never leaves a half-written run,
-and a run replaces only a previous run (or an empty folder)."""
+a run replaces only a previous run (or an empty folder), and concurrent runs take turns."""
 
 from __future__ import annotations
 
@@ -8,6 +8,7 @@ import os
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -244,7 +245,7 @@ def test_reproduce_checks_every_steps_folder_before_the_first_step(sandbox):
     assert sorted(p.name for p in results.iterdir()) == ["transport"]  # no step ran
 
 
-# --- checked again at the swap ------------------------------------------------------------
+# --- checked again at the swap, and two processes at once ----------------------------------
 
 
 def test_a_folder_taken_by_the_user_during_the_run_is_not_replaced(tmp_path):
@@ -258,6 +259,7 @@ def test_a_folder_taken_by_the_user_during_the_run_is_not_replaced(tmp_path):
         (out / "thesis.txt").write_text("mine\n")
     assert os.listdir(out) == ["thesis.txt"] and (out / "thesis.txt").read_text() == "mine\n"
     assert str(run.tmp_dir) in str(exc.value) and (run.tmp_dir / "summary.json").is_file()
+    assert not list(tmp_path.glob(".*.lock"))
 
 
 def test_a_failed_run_replaces_only_a_previous_failed_run(tmp_path):
@@ -276,3 +278,61 @@ def test_a_failed_run_replaces_only_a_previous_failed_run(tmp_path):
         (failed / "mine.txt").write_text("mine\n")  # the user's again, during the run
         raise SimulationError("NaN state at t = 0.002 s, joint 7", time_s=0.002)
     assert sorted(os.listdir(failed)) == ["mine.txt"] and not out.exists()
+
+
+CONCURRENT_WRITER = """
+import os, sys, time
+from pathlib import Path
+from dualarm_cli import io
+from dualarm_cli.config.plan import PlanStageConfig
+# the manifest's git and package look-ups take most of a publish; without them the swaps of
+# the two processes come often, and each rename is slowed down (as on a slow file system) so
+# that the other process gets in between the renames of a swap
+io.git_revision = lambda: "test"
+io.package_versions = lambda: {}
+_replace = os.replace
+def slow_replace(src, dst):
+    _replace(src, dst)
+    time.sleep(0.002)
+os.replace = slow_replace
+out, go, n, me = Path(sys.argv[1]), Path(sys.argv[2]), int(sys.argv[3]), sys.argv[4]
+cfg = PlanStageConfig()
+(go.parent / f"ready-{me}").touch()
+while not go.exists():
+    time.sleep(0.001)
+for i in range(n):
+    with io.open_run(out, "plan", cfg, 0) as run:
+        run.write_json("summary.json", {"writer": me, "i": i})
+        for k in range(20):
+            run.write_text(f"part{k}.txt", f"{me} {i}\\n")
+"""
+
+
+def test_two_processes_publishing_the_same_folder_take_turns(tmp_path):
+    runs, go, n = tmp_path / "runs", tmp_path / "go", 50
+    runs.mkdir()
+    procs = [
+        subprocess.Popen(
+            [sys.executable, "-c", CONCURRENT_WRITER, str(runs / "plan"), str(go), str(n), me],
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for me in ("a", "b")
+    ]
+    deadline = time.monotonic() + 120
+    while not all((tmp_path / f"ready-{me}").exists() for me in "ab"):
+        assert time.monotonic() < deadline and all(p.poll() is None for p in procs)
+        time.sleep(0.01)
+    go.touch()  # both imported: they start publishing together
+    for proc in procs:
+        _, err = proc.communicate(timeout=300)
+        assert proc.returncode == 0, err
+        assert "Traceback" not in err, err
+    out = runs / "plan"
+    assert os.listdir(runs) == ["plan"]  # no publishing folder or lock file left
+    manifest = json.loads((out / "manifest.json").read_text())
+    assert sorted(os.listdir(out)) == sorted(manifest["files"])  # one complete run
+    summary = json.loads((out / "summary.json").read_text())
+    stamp = f"{summary['writer']} {summary['i']}\n"
+    assert all((out / f"part{k}.txt").read_text() == stamp for k in range(20))  # not a mix
