@@ -175,23 +175,22 @@ def test_a_required_run_that_blows_up_exits_2_and_keeps_its_log(tmp_path, draft_
     res = _invoke(
         out,
         "runs=[{name: blf, controller: blf}, "
-        '{name: nan, controller: "plugin_support:nan_from_2s"}]',
+        '{name: blowup, controller: "plugin_support:nan_from_2s"}]',
         "baseline_run=null",
         "render.enabled=false",
     )
     assert res.exit_code == 2, res.output
     text = res.output.replace("\n", "")
-    assert "error: required run 'nan' blew up: nan: controller returned a non-finite torque" in (
-        text
-    )
+    expected = "error: required run 'blowup' blew up: blowup: controller returned a non-finite"
+    assert f"{expected} torque" in text
     failed = out.with_name(out.name + ".failed")
     assert " arm joint " in text and f"log kept in {failed}" in text
     out = failed
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["status"] == "failed"
     table = pd.read_csv(out / "transport.csv").set_index("run")
-    assert set(table.loc["nan", "status"]) == {"failed (nan)"}
-    partial = pd.read_csv(out / "timeseries/nan.csv")
+    assert set(table.loc["blowup", "status"]) == {"failed (nan)"}
+    partial = pd.read_csv(out / "timeseries/blowup.csv")
     assert 1.9 < partial["t_s"].iloc[-1] < 2.0 + 1e-9
     assert (out / "figure_10.png").is_file()
 

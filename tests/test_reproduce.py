@@ -18,10 +18,17 @@ runner = CliRunner()
 
 
 def test_shipped_profiles_load_and_fill_the_results_folder():
-    for profile in ("full", "ci"):
-        sets = load_profile(ROOT / "experiments" / "profiles.yaml", profile, Path("out/x"))
+    """The full profile's lift reads this run's Table 2; the CI profile's reads the frozen
+    intervals of the committed reference, so its tables compare tightly."""
+    profiles = ROOT / "experiments" / "profiles.yaml"
+    full = load_profile(profiles, "full", Path("out/x"))
+    ci = load_profile(profiles, "ci", Path("out/x"))
+    for sets in (full, ci):
         assert set(sets) <= {s.name for s in STEPS}
-        assert "motion.intervals_csv=out/x/optimize/table2/best_intervals.csv" in sets["transport"]
+    assert "motion.intervals_csv=out/x/optimize/table2/best_intervals.csv" in full["transport"]
+    reference = ROOT / "results" / "reference" / "optimize" / "table2"
+    assert f"motion.intervals_csv={reference / 'best_intervals.csv'}" in ci["transport"]
+    assert f"motion.intervals_csv={reference / 'gradient_intervals.csv'}" in ci["fastest"]
 
 
 def _profiles(tmp_path: Path, doc) -> Path:

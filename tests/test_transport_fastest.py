@@ -1,9 +1,9 @@
 """The ``fastest`` step (experiments/transport_fastest.yaml): the summary's ``lift_vs_paper``.
 
-The gradient optimizer's motion (optimized on the spot, as the ``ci`` profile's ``fastest``
-step does) is lifted under the law at fair gains, shortened holds; the summary must say how
-long the motion took against the paper's 10 s (Figure 10: 4 s to 14 s) and give booleans
-for the verdict row of the report.
+The gradient optimizer's motion (the committed reference's, as the ``ci`` profile's
+``fastest`` step reads it) is lifted under the law at fair gains, shortened holds; the
+summary must say how long the motion took against the paper's 10 s (Figure 10: 4 s to
+14 s) and give booleans for the verdict row of the report.
 """
 
 from __future__ import annotations
@@ -12,20 +12,20 @@ import json
 from pathlib import Path
 
 import pytest
-import yaml
 from typer.testing import CliRunner
 
 from dualarm_cli import paper
 from dualarm_cli.cli import app
+from dualarm_cli.pipeline.reproduce import load_profile
 
 ROOT = Path(__file__).resolve().parents[1]
 EXPERIMENT = ROOT / "experiments/transport_fastest.yaml"
 
 
-def _ci_fastest_overrides() -> list[str]:
-    """The ``ci`` profile's overrides of the ``fastest`` step (intervals on the spot)."""
-    profiles = yaml.safe_load((ROOT / "experiments/profiles.yaml").read_text())
-    return list(profiles["ci"]["fastest"])
+def _ci_fastest_overrides(out: Path) -> list[str]:
+    """The ``ci`` profile's overrides of the ``fastest`` step (the reference's gradient
+    intervals)."""
+    return load_profile(ROOT / "experiments/profiles.yaml", "ci", out)["fastest"]
 
 
 @pytest.mark.slow
@@ -35,7 +35,7 @@ def test_the_fastest_lift_is_shorter_than_the_papers_and_the_verdict_is_boolean(
     """Checked by the summary alone; the figures are drafted (figure_support.py)."""
     out = tmp_path / "transport_fastest"
     sets = [
-        *_ci_fastest_overrides(),
+        *_ci_fastest_overrides(tmp_path),
         "motion.hold_before_s=1.0",
         "motion.hold_after_s=0.3",
         "box.settle_s=0.2",
