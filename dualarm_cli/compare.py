@@ -143,14 +143,40 @@ def _align(name: str, ref: pd.DataFrame, ours: pd.DataFrame, key, report):
     )
 
 
-def compare_table(name: str, ref: pd.DataFrame, ours: pd.DataFrame, rule, tol, report) -> None:
+def _first_rows(name: str, ref: pd.DataFrame, ours: pd.DataFrame, rule, tol, report) -> None:
+    """The rows up to ``rule.first.until`` of its column, compared under its class."""
+    first = rule.first
+    if first.column not in ref.columns:
+        raise DualarmError(
+            f"{name}: first.column {first.column!r} not in the reference table "
+            f"(its columns: {', '.join(map(str, ref.columns[:12]))})"
+        )
+    if first.column not in ours.columns:
+        return  # reported as a missing column already
+
+    def head(df: pd.DataFrame) -> pd.DataFrame:
+        return df[pd.to_numeric(df[first.column], errors="coerce") <= first.until]
+
+    sub = rule.model_copy(
+        update={"class_name": first.class_name, "group": None, "first": None, "columns": {}}
+    )
+    label = f"{name} [{first.column} <= {first.until}]"
+    compare_table(label, head(ref), head(ours), sub, tol, report, columns_checked=True)
+
+
+def compare_table(
+    name: str, ref: pd.DataFrame, ours: pd.DataFrame, rule, tol, report, columns_checked=False
+) -> None:
     """Compares one table (both sides read) and records its findings in ``report``."""
-    for col in ref.columns:
-        if col not in ours.columns:
-            report.findings.append(Finding(name, str(col), kind="missing"))
-    for col in ours.columns:
-        if col not in ref.columns:
-            report.findings.append(Finding(name, str(col), kind="extra"))
+    if not columns_checked:
+        for col in ref.columns:
+            if col not in ours.columns:
+                report.findings.append(Finding(name, str(col), kind="missing"))
+        for col in ours.columns:
+            if col not in ref.columns:
+                report.findings.append(Finding(name, str(col), kind="extra"))
+    if rule.first is not None:
+        _first_rows(name, ref, ours, rule, tol, report)
     key = _key(name, ref, ours, rule, report)
     if key is None:
         return

@@ -20,6 +20,9 @@
           evaluations: {class: converging}   # a class of its own ...
           "*_penalty": {abs: 1.0e-6}         # ... or an explicit value tolerance
           time_scale: {skip: true}
+      "optimize/*/history.csv":
+        class: statistic
+        first: {column: generation, until: 1, class: early}  # these rows also by value
 
 Modes: ``value`` — every value passes when ``|ours − ref| ≤ abs + rel·|ref|`` (NaN equals
 NaN, and nothing else); text must be equal. ``statistic`` — outcomes of a stochastic search
@@ -153,6 +156,20 @@ class TimingRule(StrictModel):
     floor: float = Field(0.1, ge=0, le=1e6, description="Below this in both: not compared.")
 
 
+class FirstRowsRule(StrictModel):
+    """The rows up to a value of one column, compared once more under a class of their own.
+
+    A GA trial forks on a last-bit difference, but not at once: its first generations lie
+    within ~1e-5 of the reference's on any of the emulated machines, while a changed GA
+    parameter moves them by percent. So a history's first generations can be held value by
+    value where the table as a whole is compared as a statistic.
+    """
+
+    column: ColumnName = Field(description="A numeric column of the table (generation).")
+    until: int = Field(ge=0, le=10**9, description="Rows with column <= until.")
+    class_name: ClassName = Field(alias="class")
+
+
 class TableRule(StrictModel):
     """Rules of the tables whose relative path matches a glob."""
 
@@ -167,6 +184,9 @@ class TableRule(StrictModel):
     ] = None
     columns: dict[ColumnName, ColumnRule] = Field(default_factory=dict)
     skip: bool = Field(False, description="Same as class: skip.")
+    first: FirstRowsRule | None = Field(
+        None, description="The first rows (by one column) also compared under another class."
+    )
 
     @field_validator("key", "group")
     @classmethod
@@ -195,12 +215,14 @@ class Tolerances(StrictModel):
                 for c, r in rule.columns.items()
                 if r.class_name is not None
             ]
+            if rule.first is not None:
+                named.append(("first.class", rule.first.class_name))
             for where, name in named:
                 if name not in self.class_names():
                     raise ValueError(
                         f'tables."{glob}".{where}: unknown class {name!r}; valid classes: {valid}'
                     )
-            modes = {self.resolve(n).mode for _, n in named}
+            modes = {self.resolve(n).mode for w, n in named if w != "first.class"}
             if rule.group is not None and "statistic" not in modes:
                 raise ValueError(f'tables."{glob}".group: only a statistic class uses group')
         return self

@@ -158,6 +158,15 @@ def near_bound(value: float, bound: float) -> bool:
     return bool(value == value and abs(value - bound) <= NEAR * abs(bound))
 
 
+def fmt_beside(value: float, bound: float, digits: int = 4) -> str:
+    """``value`` with enough digits (up to 8) not to print as ``bound`` unless it is."""
+    for d in range(digits, 9):
+        text = f"{value:.{d}g}"
+        if value == bound or float(text) != bound:
+            return text
+    return text
+
+
 def _over_trials(best: str, trials: dict[str, Any]) -> tuple[str, str]:
     """``ours`` and ``holds`` of a claim measured on every GA trial's lift."""
     k, n = int(trials["holds"]), int(trials["trials"])
@@ -198,12 +207,14 @@ def transport_rows(root: Path) -> list[Verdict]:
             trials = over.get(f"{arm}/{key}")
             if hit is not None:
                 value = float(hit["ours"])
-                # four digits near the bound: 0.00397 and 0.00403 both print as 0.004 in three
+                # near the bound, digits enough that 0.0039996 does not print as 0.004
                 near = near_bound(value, limits[key])
                 notes = (["best trial"] if trials else []) + (
                     [f"within {NEAR:.0%} of the bound"] if near else []
                 )
-                ours = _fmt(value, 4 if near else 3) + (f" ({', '.join(notes)})" if notes else "")
+                ours = (fmt_beside(value, limits[key]) if near else _fmt(value, 3)) + (
+                    f" ({', '.join(notes)})" if notes else ""
+                )
                 if trials:  # the claim over every GA trial, not one
                     ours, holds = _over_trials(ours, trials)
             rows.append(
