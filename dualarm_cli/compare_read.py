@@ -32,7 +32,7 @@ MAX_HEADER_BYTES = 1 << 20
 #: Directory entries walked under one folder: a deeper tree is not a results folder.
 MAX_ENTRIES = 200_000
 #: Folders of a results folder that hold no stage's tables.
-NOT_STAGES = frozenset({"reference", "bench", "ci"})
+NOT_STAGES = frozenset({"reference", "bench", "ci", "ci-emulated"})
 #: Column names that identify a row (a key) rather than measure something.
 KEY_NAMES = frozenset(
     {

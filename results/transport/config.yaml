@@ -82,6 +82,7 @@ optimizer:
   settings: {}
 motion:
   intervals_csv: results/optimize/table2/best_intervals.csv
+  trial_intervals_csv: results/optimize/table2/trial_intervals.csv
   master_csv: null
   start_tolerance_rad: 0.001
   allow_limit_violations: false

@@ -82,6 +82,7 @@ optimizer:
   settings: {}
 motion:
   intervals_csv: results/optimize/table2/gradient_intervals.csv
+  trial_intervals_csv: null
   master_csv: null
   start_tolerance_rad: 0.001
   allow_limit_violations: false
