@@ -56,16 +56,34 @@ class RenderUnavailableError(DualarmError):
 
 
 class PluginError(DualarmError):
-    """A plugin string (optimizer or controller) cannot be used.
+    """A plugin string (optimizer or controller) cannot be used, or the plugin failed.
 
     Args:
         spec: The name or ``module:attribute`` string as the user gave it.
         message: What is wrong and what was expected.
+        plugin_traceback: The plugin's own traceback when it raised (shown with
+            ``dualarm --debug``), else ``""``.
     """
 
-    def __init__(self, spec: str, message: str) -> None:
-        self.spec, self.message = spec, message
+    def __init__(self, spec: str, message: str, plugin_traceback: str = "") -> None:
+        self.spec, self.message, self.plugin_traceback = spec, message, plugin_traceback
         super().__init__(f"{spec}: {message}")
 
     def __reduce__(self):  # rebuilt from its fields when it crosses a process boundary
-        return (type(self), (self.spec, self.message))
+        return (type(self), (self.spec, self.message, self.plugin_traceback))
+
+
+class PluginInterrupt(KeyboardInterrupt):
+    """A plugin raised ``KeyboardInterrupt``: the run is interrupted, as by Ctrl-C.
+
+    Args:
+        spec: The plugin's name or ``module:attribute`` string.
+        call: The call it was in (``solve``, ``torque() at step 5 (t = 0.005 s)``).
+    """
+
+    def __init__(self, spec: str, call: str) -> None:
+        self.spec, self.call = spec, call
+        super().__init__(f"{spec}: {call} raised KeyboardInterrupt")
+
+    def __reduce__(self):  # rebuilt from its fields when it crosses a process boundary
+        return (type(self), (self.spec, self.call))

@@ -35,8 +35,10 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from dualarm_cli.errors import PluginError
+from dualarm_cli import registry
+from dualarm_cli.errors import DualarmError, PluginError
 from dualarm_cli.optimize.result import BatchFitness, Bounds, OptimizerResult
+from dualarm_cli.plugin_calls import plugin_call, real_array
 
 
 class Optimizer(Protocol):
@@ -82,22 +84,34 @@ class EvaluationCounter:
             :func:`dualarm_cli.trajectory.adjoint.value_and_gradient`; calls made through
             it are not counted.
         n: Number of intervals. evaluations: Rows evaluated so far.
+        name: The method calling it (named by the errors of a bad call).
     """
 
-    def __init__(self, fitness: BatchFitness, n: int) -> None:
+    def __init__(self, fitness: BatchFitness, n: int, name: str = "fitness") -> None:
         self._fitness, self.model, self.n, self.evaluations = fitness, fitness, n, 0
+        self.name = name
 
     def __call__(self, x: np.ndarray) -> np.ndarray | float:
-        a = np.asarray(x, float)
+        a = real_array(x)
+        if a is None:
+            raise PluginError(
+                self.name, f"solve called the fitness with {type(x).__name__}, not real numbers"
+            )
         single = a.ndim == 1
         pop = np.atleast_2d(a)
         if pop.ndim != 2 or pop.shape[1] != self.n:
             raise PluginError(
-                "fitness",
-                f"expects (n,) or (B, n) interval arrays with n = {self.n}, got shape {a.shape}",
+                self.name,
+                f"solve called the fitness with shape {a.shape}; it expects (n,) or (B, n) "
+                f"interval arrays with n = {self.n}",
             )
+        if not np.isfinite(pop).all():
+            raise PluginError(self.name, "solve called the fitness with non-finite intervals")
         self.evaluations += len(pop)
-        values = np.asarray(self._fitness(pop), float) if len(pop) else np.zeros(0)
+        try:
+            values = np.asarray(self._fitness(pop), float) if len(pop) else np.zeros(0)
+        except DualarmError as exc:  # intervals eq (9) cannot evaluate, e.g. ≤ 0 s
+            raise PluginError(self.name, f"solve called the fitness badly: {exc}") from None
         return float(values[0]) if single else values
 
 
@@ -125,12 +139,23 @@ def call_optimizer(
             the wrong shape, is not finite, or lies outside the bounds.
     """
     n = len(bounds.lower)
-    counter = EvaluationCounter(fitness, n)
+    counter = EvaluationCounter(fitness, n, name)
     start = time.perf_counter()
-    out = solve(counter, bounds, rng, int(budget), MappingProxyType(dict(settings)))
+    frozen = MappingProxyType(dict(settings))
+    if registry.is_builtin("optimizer", name):  # the package's own: its errors as they are
+        return solve(counter, bounds, rng, int(budget), frozen)
+    with plugin_call(name, "solve"):
+        out = solve(counter, bounds, rng, int(budget), frozen)
     wall = time.perf_counter() - start
     if isinstance(out, OptimizerResult):
-        return out
+        out = SearchResult(
+            out.best,
+            out.best_fitness,
+            out.evaluations,
+            out.history_best,
+            out.history_mean,
+            out.final_mean_fitness,
+        )
     if isinstance(out, Mapping):
         try:
             out = SearchResult(**out)
@@ -144,7 +169,9 @@ def call_optimizer(
             f"returned {type(out).__name__}; expected a SearchResult "
             "(best, best_fitness, evaluations, history_best, history_mean)",
         )
-    best = np.asarray(out.best, float)
+    best = real_array(out.best)
+    if best is None:
+        raise PluginError(name, f"returned a best of {type(out.best).__name__}, not numbers")
     if best.shape != (n,):
         raise PluginError(name, f"returned best of shape {best.shape}; expected ({n},)")
     if not np.all(np.isfinite(best)):
@@ -152,7 +179,10 @@ def call_optimizer(
     if np.any(best < bounds.lower - 1e-12) or np.any(best > bounds.upper + 1e-12):
         raise PluginError(name, "returned a best vector outside the interval bounds")
     best = bounds.clip(best)
-    f_best = float(counter(best)) if out.best_fitness is None else float(out.best_fitness)
+    if out.best_fitness is None:
+        f_best = float(counter(best))
+    else:
+        f_best = _number(name, out.best_fitness, "best_fitness")
     hist_b = _history(name, out.history_best, "history_best")
     hist_m = _history(name, out.history_mean, "history_mean")
     if hist_m is None and hist_b is not None:
@@ -162,7 +192,7 @@ def call_optimizer(
         name,
         best,
         f_best,
-        float(mean) if mean is not None else f_best,
+        _number(name, mean, "final_mean_fitness") if mean is not None else f_best,
         hist_b if hist_b is not None else np.array([f_best]),
         hist_m if hist_m is not None else np.array([f_best]),
         counter.evaluations,
@@ -170,10 +200,22 @@ def call_optimizer(
     )
 
 
+def _number(name: str, value: Any, field: str) -> float:
+    """``value`` as one float (a 0-d or one-element array too); NaN is allowed (eq (9)
+    penalties may make it so) but not text or objects."""
+    a = real_array(value)
+    if a is None or a.size != 1:
+        raise PluginError(name, f"returned {field} = {value!r:.60}; expected one number")
+    return float(a.ravel()[0])
+
+
 def _history(name: str, values, field: str) -> np.ndarray | None:
     if values is None:
         return None
-    h = np.asarray(values, float).ravel()
+    a = real_array(values)
+    if a is None:
+        raise PluginError(name, f"returned a {field} of {type(values).__name__}, not numbers")
+    h = a.ravel()
     if len(h) == 0 or not np.all(np.isfinite(h)):
         raise PluginError(name, f"returned an empty or non-finite {field}")
     return h
