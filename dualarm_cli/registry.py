@@ -11,7 +11,9 @@ A name resolves, in this order, to
    working folder is searched too, as ``python -m`` would.
 
 Every resolved object is checked before any work starts: it must be callable and accept
-the protocol's positional arguments (:data:`OPTIMIZER_ARGS`, :data:`CONTROLLER_ARGS`).
+the protocol's positional arguments (:data:`OPTIMIZER_ARGS`, :data:`CONTROLLER_ARGS`), and
+unless registered by name it must come neither from the standard library nor from the
+package's internals (only the registered built-ins are taken from there).
 A name that fails gives one :class:`~dualarm_cli.errors.PluginError` line naming the
 string and what was expected. The protocols themselves are documented in
 :mod:`dualarm_cli.optimize.protocol` and :mod:`dualarm_cli.control.plugin`.
@@ -144,10 +146,61 @@ def _resolve(kind: str, spec: str) -> Callable:
                 f"unknown {kind}; expected one of {', '.join(_names(kind))} "
                 "or a module:attribute string such as mypkg.search:solve",
             )
+    registered = spec in _REGISTERED[kind]
+    if isinstance(target, str) and not registered:
+        _refuse_foreign(kind, spec, target)
     fn = _load(spec, target) if isinstance(target, str) else target
+    if not registered:
+        _refuse_foreign(kind, spec, _defined_in(fn))
     _check_callable(kind, spec, fn)
     _RESOLVED[(kind, spec)] = fn
     return fn
+
+
+def _builtin_targets() -> set[str]:
+    """``module:qualname`` of every registered built-in (the package's own methods)."""
+    return {
+        t
+        for table in _REGISTERED.values()
+        for t in table.values()
+        if isinstance(t, str) and t.startswith("dualarm_cli.")
+    }
+
+
+def _defined_in(fn: Any) -> str | None:
+    """``module:qualname`` where a function or class was defined (``None`` for other
+    callables, such as instances, whose module says nothing about the code they run)."""
+    if not (inspect.isroutine(fn) or inspect.isclass(fn)):
+        return None
+    module, name = getattr(fn, "__module__", None), getattr(fn, "__qualname__", None)
+    return f"{module}:{name}" if isinstance(module, str) and isinstance(name, str) else None
+
+
+def _refuse_foreign(kind: str, spec: str, where: str | None) -> None:
+    """Refuses code of the standard library or the tool's internals as a plugin.
+
+    Such callables often bind the protocol's arguments (``os:path.join`` takes ``*args``)
+    and then fail deep inside; only the registered built-ins of the package are taken.
+
+    Args:
+        where: A module name or ``module:qualname`` (``None``: nothing to check).
+    """
+    if where is None or where in _builtin_targets():
+        return
+    top = where.partition(":")[0].split(".")[0]
+    if top == "dualarm_cli":
+        origin = "an internal of dualarm itself"
+    elif top in sys.stdlib_module_names or top in sys.builtin_module_names:
+        origin = "from Python's standard library"
+    else:
+        return
+    what = "it" if where == spec else where
+    raise PluginError(
+        spec,
+        f"{what} is {origin} and not taken as a plugin; expected one of "
+        f"{', '.join(_names(kind))} or your own module:attribute "
+        f"(or register it: dualarm_cli.register_{kind}(name, fn))",
+    )
 
 
 def _load(spec: str, target: str) -> Callable:
