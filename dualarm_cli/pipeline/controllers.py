@@ -21,11 +21,13 @@ from dualarm_cli import registry
 from dualarm_cli.config.common import BaseRunConfig
 from dualarm_cli.config.control import ControllersConfig, PDConfig
 from dualarm_cli.control.base import JointController
+from dualarm_cli.control.checked import CheckedController
 from dualarm_cli.control.fair_gains import fair_gains
 from dualarm_cli.control.pd import PDGains, tune_pd
 from dualarm_cli.control.plugin import ControllerContext
 from dualarm_cli.control.reference import ErrorBounds, JointReference
-from dualarm_cli.errors import DualarmError, PluginError
+from dualarm_cli.errors import PluginError
+from dualarm_cli.plugin_calls import plugin_call
 from dualarm_cli.robot.model import Arm
 from dualarm_cli.robot.payload import StackedArms, arm_with_payload, box_share
 from dualarm_cli.sim.dual_scene import SIDES
@@ -141,24 +143,22 @@ def make_context(
 
 
 def build_controller(run: BaseRunConfig, context: ControllerContext) -> JointController:
-    """The run's controller from its factory; a plug-in's is probed before it is used."""
+    """The run's controller from its factory; a plug-in's is probed, then wrapped so that
+    every later call is checked too (:class:`~dualarm_cli.control.checked.CheckedController`)."""
     factory = registry.get_controller(run.controller)
     if registry.is_builtin("controller", run.controller):
         return factory(context, dict(run.settings))
-    try:
+    with plugin_call(run.controller, "the factory"):
         ctrl = factory(context, dict(run.settings))
-    except DualarmError:
-        raise
-    except Exception as exc:  # the plug-in's own failure, reported as one line
-        what = f"{type(exc).__name__}: {exc}"
-        raise PluginError(run.controller, f"the factory raised {what}") from None
-    probe(run.controller, ctrl, context)
-    return ctrl
+    return probe(run.controller, ctrl, context)
 
 
-def probe(spec: str, ctrl: Any, context: ControllerContext) -> None:
+def probe(spec: str, ctrl: Any, context: ControllerContext) -> CheckedController:
     """Checks a plug-in's controller: ``start``/``torque`` exist and ``torque`` gives
     ``dof`` finite values on the reference's first sample (``start`` runs again later).
+
+    Returns:
+        The controller wrapped in its checks.
 
     Raises:
         PluginError: One line naming ``spec`` and what was expected.
@@ -167,15 +167,12 @@ def probe(spec: str, ctrl: Any, context: ControllerContext) -> None:
     if not (callable(getattr(ctrl, "start", None)) and callable(getattr(ctrl, "torque", None))):
         kind = type(ctrl).__name__
         raise PluginError(spec, f"the factory returned a {kind}; expected {expected}")
+    checked = CheckedController(spec, ctrl, context.dof)
     ref = context.reference
-    try:
-        ctrl.start(ref, context.bounds, context.control_dt_s)
-        tau = np.asarray(ctrl.torque(0, ref.q[0].copy(), ref.dq[0].copy()), dtype=float)
-    except Exception as exc:  # the plug-in's own failure, reported as one line
-        what = f"{type(exc).__name__}: {exc}"
-        raise PluginError(spec, f"probing the controller raised {what}") from None
-    if tau.shape != (context.dof,) or not np.all(np.isfinite(tau)):
+    checked.start(ref, context.bounds, context.control_dt_s)
+    tau = checked.torque(0, ref.q[0].copy(), ref.dq[0].copy())
+    if not np.all(np.isfinite(tau)):
         raise PluginError(
-            spec,
-            f"torque() returned shape {tau.shape}; expected {context.dof} finite torques [N·m]",
+            spec, f"torque() at step 0 returned {tau}; expected {context.dof} finite torques [N·m]"
         )
+    return checked

@@ -14,7 +14,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from dualarm_cli._mujoco import mujoco
-from dualarm_cli.errors import ModelError
+from dualarm_cli.errors import ModelError, SimulationError
+from dualarm_cli.plugin_calls import real_array
+from dualarm_cli.sim.step_kernel import SIZE_MISMATCH
 
 if TYPE_CHECKING:
     from dualarm_cli.sim.runner import SlotTask
@@ -45,6 +47,14 @@ class Slot:
         self.ctrl, self.qfrc = data.ctrl[s.act], data.qfrc_applied[s.dof]
         self.tau_lo, self.tau_hi = -s.tau_max, s.tau_max
         w = len(s.q_lower)  # joints of the slot: 7 for one arm, 14 for both arms stacked
+        # the compiled step indexes these by w and trusts it: check them against the model
+        sizes = (len(self.q), len(self.dq), len(self.ctrl), len(self.qfrc), len(s.tau_max))
+        if any(size != w for size in sizes):
+            raise ModelError(
+                f"task {self.name!r}: the slot's qpos, qvel, ctrl, qfrc_applied and tau_max "
+                f"have {sizes} entries; the slot has {w} joints"
+            )
+        self.width = w
         # one (n, 3, w) log and one (n, 2, w) band: the compiled step takes few arguments
         self.log = np.zeros((n, 3, w))
         self.log_q, self.log_dq, self.log_tau = self.log[:, 0], self.log[:, 1], self.log[:, 2]
@@ -135,7 +145,16 @@ def _actuate(s: Slot, k: int, clip) -> None:
         np.add(s.q, s.noise_q[k], out=s.qm)
         np.add(s.dq, s.noise_dq[k], out=s.dqm)
         tau = s.torque(k, s.qm, s.dqm)
+    if not (
+        type(tau) is np.ndarray
+        and tau.dtype == np.float64
+        and tau.shape == s.ctrl.shape
+        and tau.flags.c_contiguous
+    ):
+        tau = _as_torque(s, k, tau)  # the compiled clip trusts its dtype and length
     j = clip(k, tau, s.log, s.limits, s.ctrl)
+    if j == SIZE_MISMATCH:
+        raise ModelError(f"task {s.name!r}: the logs or torque limits do not fit the slot")
     if j >= 0:
         raise CheckFailedError("nan", s, j, "controller returned a non-finite torque")
     if s.disturbance is not None:
@@ -185,6 +204,8 @@ def _control_step(s: Slot, k: int) -> None:
         np.add(q, s.noise_q[k], out=s.qm)
         np.add(dq, s.noise_dq[k], out=s.dqm)
         tau = s.torque(k, s.qm, s.dqm)
+    if not (type(tau) is np.ndarray and tau.dtype == np.float64 and tau.shape == s.ctrl.shape):
+        tau = _as_torque(s, k, tau)  # a (1,) array would broadcast into every joint
     s.log_tau[k] = tau
     np.minimum(tau, s.tau_hi, out=s.ctrl)  # clip to ctrlrange (np.clip is slower)
     np.maximum(s.ctrl, s.tau_lo, out=s.ctrl)
@@ -193,6 +214,25 @@ def _control_step(s: Slot, k: int) -> None:
         raise CheckFailedError("nan", s, j, "controller returned a non-finite torque")
     if s.disturbance is not None:
         s.qfrc[:] = s.disturbance[k]
+
+
+def _as_torque(s: Slot, k: int, tau) -> np.ndarray:
+    """``tau`` as the slot's ``w`` float64 torques [N·m], C-contiguous.
+
+    Raises:
+        SimulationError: The controller returned anything else; one line naming the task,
+            the step and the time.
+    """
+    a = real_array(tau)
+    if a is not None and a.shape == s.ctrl.shape:
+        return a
+    what = f"shape {a.shape}" if a is not None else type(tau).__name__
+    t = float(s.task.reference.t[k])  # the control grid's time [s]
+    raise SimulationError(
+        f"{s.name}: the controller's torque() at step {k} (t = {t:.4g} s) returned {what}; "
+        f"expected {s.width} real torques [N·m]",
+        t,
+    )
 
 
 def _raise_unstable(slots: list[Slot], warnings) -> None:
@@ -212,6 +252,8 @@ def _raise_unstable(slots: list[Slot], warnings) -> None:
 def _raise_state(s: Slot, k: int) -> None:
     """Names the failed check at step k: non-finite state, joint limit, else the barrier."""
     q, dq, slot = s.q, s.dq, s.task.slot
+    if s.band.shape[2] != len(q) or s.log.shape[2] != len(q) or k >= len(s.band):
+        raise ModelError(f"task {s.name!r}: the band or logs do not fit the slot at step {k}")
     bad = ~np.isfinite(q) | ~np.isfinite(dq)
     if bad.any():
         raise CheckFailedError("nan", s, int(np.argmax(bad)), "state is not finite")

@@ -19,6 +19,9 @@ import warnings
 from functools import cache
 from typing import NamedTuple
 
+#: What :func:`log_and_clip` returns when its arrays' sizes disagree.
+SIZE_MISMATCH = -2
+
 
 def log_and_check(k, q, dq, band, log):  # pragma: no cover
     """Logs ``q, dq`` into ``log[k, 0:2]``; whether the state is inside ``band[k]``.
@@ -32,8 +35,21 @@ def log_and_check(k, q, dq, band, log):  # pragma: no cover
 
     Returns:
         ``True`` when every joint is strictly inside its band and ``Σ dq² < 1e30`` (both
-        fail on NaN, as the NumPy check does).
+        fail on NaN, as the NumPy check does); ``False`` without touching ``log`` when the
+        arrays' sizes disagree (``k`` past ``log`` or ``band``, or q, dq, band and log not
+        all w wide): compiled code does not check its indices.
     """
+    w = q.shape[0]
+    if not (
+        dq.shape[0] == w
+        and band.shape[2] == w
+        and log.shape[2] == w
+        and band.shape[1] == 2
+        and log.shape[1] == 3
+        and 0 <= k < band.shape[0]
+        and k < log.shape[0]
+    ):
+        return False
     ok = True
     ss = 0.0
     for j in range(q.shape[0]):
@@ -54,8 +70,20 @@ def log_and_clip(k, tau, log, limits, ctrl):  # pragma: no cover
         limits: ``[−τ_max, τ_max]`` [N·m] (2, w). ctrl: MuJoCo's ``ctrl`` of the slot (w,).
 
     Returns:
-        The first joint whose clipped torque is not finite, or −1.
+        The first joint whose clipped torque is not finite, or −1; :data:`SIZE_MISMATCH`,
+        with nothing written, when ``tau`` is not as wide as ``ctrl``, ``limits`` and
+        ``log``, or ``k`` is past ``log`` (compiled code does not check its indices).
     """
+    w = ctrl.shape[0]
+    if not (
+        tau.shape[0] == w
+        and limits.shape[1] == w
+        and log.shape[2] == w
+        and limits.shape[0] == 2
+        and log.shape[1] == 3
+        and 0 <= k < log.shape[0]
+    ):
+        return SIZE_MISMATCH
     bad = -1
     for j in range(tau.shape[0]):
         x = tau[j]
