@@ -7,16 +7,15 @@ options to it.
 
 from __future__ import annotations
 
-import logging
 import sys
 from collections.abc import Callable
 from pathlib import Path
 from typing import Annotated
 
 import typer
-from rich.console import Console
 
 from dualarm_cli import cli_compare
+from dualarm_cli.cli_guard import State, out_console, run_guarded
 from dualarm_cli.errors import DualarmError
 
 app = typer.Typer(
@@ -24,8 +23,6 @@ app = typer.Typer(
     no_args_is_help=True,
     help="Reproduce dual-arm coordinated transport (plan, optimize, control, transport).",
 )
-err_console = Console(stderr=True)
-out_console = Console()
 
 ConfigOpt = Annotated[
     Path | None,
@@ -80,50 +77,19 @@ NoCacheOpt = Annotated[
 ]
 
 
-class State:
-    quiet = False
-
-
-def _setup_logging(quiet: bool) -> None:
-    State.quiet = quiet
-    logging.basicConfig(
-        level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s", force=True
-    )
-    logging.getLogger("dualarm_cli").setLevel(logging.WARNING if quiet else logging.INFO)
-
-
-def run_guarded(fn: Callable[[], dict | None], quiet: bool) -> None:
-    """Runs a stage; one-line error and exit 2 on a :class:`DualarmError`."""
-    _setup_logging(quiet)
-    try:
-        summary = fn()
-    except DualarmError as exc:
-        log_path = getattr(exc, "log_path", None)
-        kept = f"; log kept in {log_path}, the previous results untouched" if log_path else ""
-        err_console.print(f"error: {exc}{kept}", markup=False, highlight=False, soft_wrap=True)
-        raise typer.Exit(code=2) from None
-    except KeyboardInterrupt:
-        err_console.print(_interrupted_line(), markup=False, highlight=False, soft_wrap=True)
-        raise typer.Exit(code=130) from None
-    if summary and not quiet:
-        from dualarm_cli.report.console import print_summary
-
-        summary = dict(summary)
-        print_summary(out_console, summary, summary.pop("_written", []))
-
-
-def _interrupted_line() -> str:
-    """What an interrupted run kept and how to resume it (one line)."""
-    from dualarm_cli.cache import ResultCache
-
-    cache = ResultCache.from_env()
-    kept = (
-        f"finished trials and simulations are kept in the result cache {cache.root}; run the "
-        "same command again to resume"
-        if cache.enabled
-        else "the result cache is off, so a re-run starts over"
-    )
-    return f"interrupted: nothing was published and earlier results are untouched; {kept}"
+@app.callback()
+def main_options(
+    debug: Annotated[
+        bool,
+        typer.Option(
+            "--debug",
+            help="After a plugin's one-line error, also print the plugin's own traceback "
+            "(default: off).",
+        ),
+    ] = False,
+) -> None:
+    """Options of every command (before the command's name: dualarm --debug optimize …)."""
+    State.debug = debug
 
 
 def _out(out: Path | None, default: str | None) -> Path | None:
@@ -251,6 +217,7 @@ def optimize(
             cache=not no_cache,
         ),
         quiet,
+        cache=not no_cache,
     )
 
 
@@ -282,6 +249,7 @@ def sweep(
             cache=not no_cache,
         ),
         quiet,
+        cache=not no_cache,
     )
 
 
@@ -309,6 +277,7 @@ def control(
             cache=not no_cache,
         ),
         quiet,
+        cache=not no_cache,
     )
 
 
@@ -336,6 +305,7 @@ def transport(
             cache=not no_cache,
         ),
         quiet,
+        cache=not no_cache,
     )
 
 

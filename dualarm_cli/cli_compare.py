@@ -20,7 +20,7 @@ TolerancesOpt = Annotated[
 def _console():
     from rich.console import Console
 
-    from dualarm_cli.cli import out_console
+    from dualarm_cli.cli_guard import out_console
 
     # not a terminal (CI logs, pipes): wide enough that each finding stays one line
     return out_console if out_console.is_terminal else Console(width=240)
@@ -35,7 +35,7 @@ def compare(
     ] = False,
 ) -> None:
     """Compares every result table with a reference; exit 1 on a regression, 2 on bad input."""
-    from dualarm_cli.cli import run_guarded
+    from dualarm_cli.cli_guard import run_guarded
     from dualarm_cli.compare import compare_dirs, file_lines, render, shown, summary_line
 
     reports: list = []
@@ -71,7 +71,7 @@ def calibrate(
     from rich.table import Table
 
     from dualarm_cli.calibrate import calibrate as run
-    from dualarm_cli.cli import run_guarded
+    from dualarm_cli.cli_guard import run_guarded
 
     results: list = []
     run_guarded(
