@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import logging
 import re
+import signal
 import socket
 import threading
 import time
@@ -100,13 +101,43 @@ def open_executor(jobs: int = 1, scheduler: str | None = None) -> Iterator[Execu
     if jobs == 1:
         yield InlineExecutor()
         return
-    pool = ProcessPoolExecutor(max_workers=jobs, initializer=limit_worker_threads)
+    pool = ProcessPoolExecutor(max_workers=jobs, initializer=start_worker)
     clean = False
     try:
         yield pool
         clean = True
     finally:  # on an interruption, drop queued work and do not wait for running work
-        pool.shutdown(wait=clean, cancel_futures=not clean)
+        stop_workers(pool, clean)
+
+
+def start_worker() -> None:
+    """Initializer of each local worker: :func:`ignore_interrupts`, :func:`limit_worker_threads`."""
+    ignore_interrupts()
+    limit_worker_threads()
+
+
+def ignore_interrupts() -> None:
+    """In a worker process: Ctrl-C is left to the parent.
+
+    A terminal sends SIGINT to the whole process group; a worker waiting for work would
+    print its own ``KeyboardInterrupt`` traceback. The parent stops its workers instead
+    (:func:`stop_workers`).
+    """
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def stop_workers(pool: ProcessPoolExecutor, clean: bool) -> None:
+    """Shuts a pool down: after its work (``clean``), or at once, dropping queued work and
+    terminating running workers: an interrupted or failed stage does not wait for results
+    nobody will read."""
+    # ProcessPoolExecutor has no public way to stop running work before Python 3.14, and
+    # shutdown() forgets its processes: take them first
+    processes = list((getattr(pool, "_processes", None) or {}).values())
+    pool.shutdown(wait=clean, cancel_futures=not clean)
+    if not clean:
+        for process in processes:
+            if process.is_alive():
+                process.terminate()
 
 
 def limit_worker_threads() -> None:

@@ -31,7 +31,9 @@ from dualarm_cli.parallel import (
     InlineExecutor,
     WorkerLostError,
     completed,
+    ignore_interrupts,
     limit_worker_threads,
+    stop_workers,
 )
 
 S = TypeVar("S")
@@ -67,6 +69,7 @@ def default_jobs() -> int:
 
 def _start_worker(shared: Any) -> None:
     global _shared
+    ignore_interrupts()
     limit_worker_threads()
     _shared = shared
 
@@ -124,7 +127,7 @@ def shared_pool(shared: Any, jobs: int) -> Iterator[SharedPool]:
         yield SharedPool(executor, shared)
         clean = True
     finally:
-        executor.shutdown(wait=clean, cancel_futures=not clean)
+        stop_workers(executor, clean)
 
 
 def result(future: Future) -> Any:
