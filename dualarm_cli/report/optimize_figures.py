@@ -52,7 +52,11 @@ def figure_fitness(history, title: str, paper_rows: dict | None = None):
     for ax, name in zip(axes, ("best fitness", "average fitness of the population"), strict=True):
         ax.set(xlabel="generation", ylabel="fitness (eq 9)", yscale="log", title=name)
         ax.grid(alpha=0.3, which="both")
-    axes[0].legend(fontsize=8, loc="upper right")
+    if axes[0].get_legend_handles_labels()[0]:
+        axes[0].legend(fontsize=8, loc="upper right")
+    else:  # no run reported a history (a plugin need not): say so instead of an empty legend
+        for ax in axes:
+            ax.text(0.5, 0.5, "no run reported a history", ha="center", transform=ax.transAxes)
     fig.suptitle(title + " (line: median over tests; band: range)")
     fig.tight_layout()
     return fig
