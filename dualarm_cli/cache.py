@@ -1,6 +1,6 @@
 """Results of finished trials and simulations, stored under a key of what produced them.
 
-Implements issue 6 item 5 ("resumable, loss-free runs"). A unit of work (one optimizer
+A unit of work (one optimizer
 trial, one closed-loop simulation) is keyed by the SHA-256 of the canonical JSON of
 
 * the stage it belongs to (``optimize.trial``, ``control.run``),
@@ -17,8 +17,12 @@ is not part of the key. Entries are data files (:mod:`dualarm_cli.datafile`: JSO
 structure and ``.npz`` arrays, read with ``allow_pickle=False``), so an entry placed in
 the folder by someone else can at worst be wrong data, never run code. They are written
 through a temporary file and ``os.replace`` (a reader sees the old entry, the new one, or
-none, never half of one) and hold their own key, checked on reading. An unreadable,
-corrupt or mismatched entry is one warning and is recomputed (and deleted when it can be).
+none, never half of one) and hold their own key, checked on reading, under the data
+file's checksum of content and key. Only a regular file of at most
+:data:`datafile.MAX_BYTES` is read (a link, FIFO or device is refused before it is
+read), and the caller may check the value against the task (shapes). An unreadable,
+corrupt, tampered or mismatched entry is one warning and is recomputed (and deleted when
+it can be).
 
 The folder is ``$DUALARM_CACHE`` when set, else ``results/.cache`` under the working
 folder; ``DUALARM_CACHE=off`` (or ``--no-cache``) disables it. A cache path that is a
@@ -30,12 +34,15 @@ from __future__ import annotations
 import ast
 import contextlib
 import dataclasses
+import errno
 import hashlib
 import importlib.util
 import json
 import logging
 import os
+import stat
 import threading
+from collections.abc import Callable
 from functools import lru_cache
 from pathlib import Path
 from typing import Any, NamedTuple
@@ -207,6 +214,34 @@ def make_key(stage: str, task: Any, seed: Any, code: tuple[str, ...] = (PACKAGE,
     return CacheKey(stage, hashlib.sha256(canonical_json(payload).encode()).hexdigest())
 
 
+def read_entry(path: Path, limit: int = datafile.MAX_BYTES) -> bytes:
+    """The bytes of a regular file of at most ``limit`` bytes, never following a link.
+
+    Raises:
+        FileNotFoundError: No entry.
+        OSError: Unreadable, or a symbolic link (``ELOOP``).
+        datafile.DataFileError: A FIFO, device or folder, or larger than ``limit``.
+    """
+    # O_NONBLOCK: opening a FIFO must not wait for a writer; O_NOFOLLOW: a link placed in
+    # the cache (to /dev/zero, to a huge file) is not ours and is not followed
+    try:
+        fd = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_NONBLOCK)
+    except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise datafile.DataFileError("a symbolic link, not an entry the tool wrote") from None
+        raise
+    with os.fdopen(fd, "rb") as fh:
+        info = os.fstat(fh.fileno())
+        if not stat.S_ISREG(info.st_mode):
+            raise datafile.DataFileError("not a regular file")
+        if info.st_size > limit:
+            raise datafile.DataFileError(f"{info.st_size} bytes; at most {limit} are read")
+        blob = fh.read(limit + 1)
+    if len(blob) > limit:  # grew while read
+        raise datafile.DataFileError(f"more than {limit} bytes; at most {limit} are read")
+    return blob
+
+
 class ResultCache:
     """A folder of finished results; ``root=None`` is a disabled cache that stores nothing.
 
@@ -243,13 +278,25 @@ class ResultCache:
             raise ValueError("a disabled cache has no paths")
         return self.root / key.stage / f"{key.digest}{SUFFIX}"
 
-    def load(self, key: CacheKey, kind: type | tuple[type, ...] = object) -> Any | None:
-        """The stored value, or ``None`` on a miss (absent, unreadable, wrong key or type)."""
+    def load(
+        self,
+        key: CacheKey,
+        kind: type | tuple[type, ...] = object,
+        check: Callable[[Any], str | None] | None = None,
+    ) -> Any | None:
+        """The stored value, or ``None`` on a miss (absent, unreadable, wrong key or type).
+
+        Args:
+            key: The entry's key.
+            kind: The type the value must have.
+            check: Why a value of that type does not fit the task (e.g. a wrong shape), or
+                ``None`` when it does; a value it objects to is a miss.
+        """
         if self.root is None:
             return None
         path = self.path(key)
         try:
-            blob = path.read_bytes()
+            blob = read_entry(path)
         except FileNotFoundError:
             self._count(miss=True)
             return None
@@ -257,14 +304,26 @@ class ResultCache:
             log.warning("cannot read cache entry %s (%s); recomputing", path, exc)
             self._count(miss=True)
             return None
-        try:
-            entry = datafile.loads(blob)
-            ok = isinstance(entry, dict) and entry.get("key") == key.digest
-            value = entry["value"] if ok else None
-        except datafile.DataFileError:
-            ok, value = False, None
-        if not ok or not isinstance(value, kind):
-            log.warning("ignoring corrupt cache entry %s; recomputing", path)
+        except datafile.DataFileError as exc:
+            blob, why = None, str(exc)
+        else:
+            why = ""
+        value = None
+        if blob is not None:
+            try:
+                entry = datafile.loads(blob)
+                if not isinstance(entry, dict) or entry.get("key") != key.digest:
+                    why = "it belongs to another key"
+                else:
+                    value = entry["value"]
+                    if not isinstance(value, kind):
+                        why = f"it holds a {type(value).__name__}"
+                    elif check is not None:
+                        why = check(value) or ""
+            except datafile.DataFileError as exc:
+                why = str(exc)
+        if why:
+            log.warning("ignoring corrupt cache entry %s (%s); recomputing", path, why)
             with contextlib.suppress(OSError):  # a read-only cache keeps it: recomputed each time
                 path.unlink(missing_ok=True)
             self._count(miss=True)

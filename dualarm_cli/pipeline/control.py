@@ -195,6 +195,25 @@ def _run_item(setup: ControlSetup, item: tuple[RunConfig, Case]) -> RunOutcome:
     return run_case(setup, *item)
 
 
+def outcome_problem(outcome: RunOutcome) -> str | None:
+    """Why a cached run does not hold a consistent log (shapes per joint), or ``None``.
+
+    The log holds n steps of the arm's 7 joints: ``t`` (n,), ``q``, ``dq``, ``tau_cmd``
+    (n, 7), ``tau_max`` and every per-joint metric (7,).
+    """
+    log_ = outcome.log
+    n = log_.t.shape[0] if log_.t.ndim == 1 else -1
+    shapes = {"t": (log_.t, (n,)), "tau_max": (log_.tau_max, (NQ,))}
+    shapes |= {k: (getattr(log_, k), (n, NQ)) for k in ("q", "dq", "tau_cmd")}
+    for name, value in outcome.metrics._asdict().items():
+        if isinstance(value, np.ndarray):
+            shapes[f"metrics.{name}"] = (value, (NQ,))
+    for name, (x, shape) in shapes.items():
+        if n < 0 or x.shape != shape or x.dtype.kind != "f":
+            return f"{name} has shape {x.shape}; expected {shape} of floats"
+    return None
+
+
 def run_cases(
     setup: ControlSetup,
     items: list[tuple[RunConfig, Case]],
@@ -213,7 +232,7 @@ def run_cases(
     keys = [run_key(setup.cfg, run, case) for run, case in items] if use_cache else []
     out: list[RunOutcome | None] = [None] * len(items)
     for i, key in enumerate(keys):
-        hit = cache.load(key, RunOutcome)
+        hit = cache.load(key, RunOutcome, outcome_problem)
         if hit is not None:
             out[i] = hit._replace(run=items[i][0].name)
             advance()

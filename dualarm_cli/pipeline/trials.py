@@ -21,6 +21,7 @@ Trials run with one BLAS/OpenMP thread per process, in this process as in the wo
 from __future__ import annotations
 
 import dataclasses
+import functools
 import logging
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import Executor
@@ -157,7 +158,7 @@ def run_trials(
     out: list[TrialOutcome | None] = [None] * len(tasks)
     keys = [trial_key(t) for t in tasks] if cache.enabled else []
     for i, key in enumerate(keys):
-        hit = cache.load(key, TrialOutcome)
+        hit = cache.load(key, TrialOutcome, functools.partial(outcome_problem, tasks[i]))
         if hit is not None:
             out[i] = dataclasses.replace(hit, label=tasks[i].label, trial=tasks[i].trial)
             if progress is not None:
@@ -181,6 +182,24 @@ def run_trials(
                 if progress is not None:
                     progress()
     return out  # type: ignore[return-value]
+
+
+def outcome_problem(task: TrialTask, outcome: TrialOutcome) -> str | None:
+    """Why a cached outcome does not fit its task (shapes, finite intervals), or ``None``.
+
+    Args:
+        task: The trial the outcome was stored for; ``waypoints`` (N + 1, 7).
+        outcome: The outcome read from the cache.
+    """
+    n = len(task.waypoints) - 1
+    for name, x in (("best", outcome.result.best), ("feasible", outcome.feasible.intervals)):
+        if x.shape != (n,) or x.dtype.kind != "f" or not np.all(np.isfinite(x) & (x > 0)):
+            return f"{name} intervals of shape {x.shape}; expected {n} finite intervals > 0 s"
+    for name, x in outcome.parts._asdict().items():
+        number = np.asarray(x) if isinstance(x, float | int | np.ndarray) else np.empty(0)
+        if number.size != 1 or number.dtype.kind not in "fi" or not np.isfinite(number).all():
+            return f"fitness part {name} is {x!r}; expected one finite number"
+    return None
 
 
 def relative_cost(task: TrialTask) -> float:
