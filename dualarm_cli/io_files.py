@@ -6,6 +6,7 @@ by that module's names (a test may replace ``dualarm_cli.io.save_figure_files``)
 
 from __future__ import annotations
 
+import contextlib
 import os
 from pathlib import Path
 from typing import Any
@@ -73,8 +74,23 @@ def replace_between_markers(path: Path, begin: str, end: str, body: str) -> bool
 
 
 def atomic_write_text(path: Path, text: str) -> None:
-    """Writes ``text`` to ``path`` through a temporary file in the same folder."""
-    path.parent.mkdir(parents=True, exist_ok=True)
+    """Writes ``text`` (UTF-8) to ``path`` through a temporary file in the same folder.
+
+    Only a file is replaced: a folder or a symbolic link at ``path`` (which the rename
+    would fail on, or replace a link the user made) is a :class:`DualarmError` naming it,
+    and so is a failure to write; the temporary file never stays behind.
+    """
+    from dualarm_cli.errors import DualarmError
+
+    if path.is_symlink() or (path.exists() and not path.is_file()):
+        kind = "a symbolic link" if path.is_symlink() else "not a regular file"
+        raise DualarmError(f"{path}: is {kind}; remove it or write elsewhere")
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
-    tmp.write_text(text)
-    os.replace(tmp, path)
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp.write_text(text, encoding="utf-8")
+        os.replace(tmp, path)
+    except OSError as exc:
+        with contextlib.suppress(OSError):
+            tmp.unlink(missing_ok=True)
+        raise DualarmError(f"{path}: cannot write ({exc.strerror or exc})") from None

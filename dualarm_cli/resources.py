@@ -9,7 +9,6 @@ exists, so ``dualarm plan`` with no ``--config`` works in any folder.
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 from typing import Any
 
@@ -68,21 +67,54 @@ def default_config(stage: str, overrides: tuple[str, ...] | list[str] = ()) -> A
     return load_config(model, path, list(overrides))
 
 
+def len_parts(path: Path) -> int:
+    """Depth of a path (sort key: parents before children)."""
+    return len(path.parts)
+
+
 def write_defaults(dest: Path) -> list[Path]:
     """Copies ``configs/`` and ``experiments/`` into ``dest`` for editing.
 
-    Existing files are never overwritten: a file already there is an error naming it,
-    and nothing is written.
+    Existing files are never overwritten and links are never written through: a path
+    already there (a file, a folder, a link, even a dangling one), a destination under a
+    file, or one that cannot be written is an error naming it, and nothing is written.
+    On a failure part-way (a full disk) the files written so far are removed.
     """
+    import os
+
     root = data_root()
     sources = [p for f in FOLDERS for p in sorted((root / f).rglob("*.yaml"))]
     targets = [dest / p.relative_to(root) for p in sources]
-    clash = [t for t in targets if t.exists()]
-    if clash:
-        raise DualarmError(f"{clash[0]}: already exists; choose an empty folder")
-    if dest.exists() and not dest.is_dir():
-        raise DualarmError(f"{dest}: is a file, not a folder")
-    for src, dst in zip(sources, targets, strict=True):
-        dst.parent.mkdir(parents=True, exist_ok=True)
-        shutil.copyfile(src, dst)
+    probe = dest
+    while not probe.is_symlink() and not probe.exists() and probe.parent != probe:
+        probe = probe.parent
+    if not probe.is_dir():
+        raise DualarmError(f"{dest}: {probe} is a file, not a folder; choose a folder")
+    if not os.access(probe, os.W_OK | os.X_OK):
+        raise DualarmError(f"{dest}: {probe} is not writable; choose a folder you can write")
+    for t in targets:
+        clash = next((p for p in (t, *t.parents) if dest in p.parents and p.is_symlink()), None)
+        if clash is not None:
+            raise DualarmError(f"{clash}: is a symbolic link; choose a folder without links")
+        if t.exists():
+            raise DualarmError(f"{t}: already exists; choose an empty folder")
+    folders = sorted({p for t in targets for p in t.parents if not p.exists()}, key=len_parts)
+    written: list[Path] = []
+    try:
+        for src, dst in zip(sources, targets, strict=True):
+            dst.parent.mkdir(parents=True, exist_ok=True)
+            # O_EXCL|O_NOFOLLOW: never through a link, never over a file that appeared
+            fd = os.open(dst, os.O_WRONLY | os.O_CREAT | os.O_EXCL | os.O_NOFOLLOW, 0o644)
+            written.append(dst)
+            with os.fdopen(fd, "wb") as fh:
+                fh.write(src.read_bytes())
+    except OSError as exc:
+        for path in written:
+            path.unlink(missing_ok=True)
+        for folder in reversed(folders):  # only those this call created, deepest first
+            if folder.is_dir() and not any(folder.iterdir()):
+                folder.rmdir()
+        raise DualarmError(
+            f"{exc.filename or dest}: cannot write ({exc.strerror or exc}); nothing was kept"
+        ) from None
     return targets

@@ -47,10 +47,18 @@ def _fmt(x: Any, digits: int = 4) -> str:
 
 
 def _json(path: Path) -> dict[str, Any] | None:
-    try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+    """A result's JSON object, ``None`` when absent; one error naming a file that is not
+    UTF-8 JSON (a damaged file must not read as a stage that was not run)."""
+    from dualarm_cli.errors import DualarmError
+
+    if not path.is_file():
         return None
+    try:
+        doc = json.loads(path.read_bytes().decode("utf-8"))
+    except (OSError, ValueError, RecursionError) as exc:
+        raise DualarmError(
+            f"{path}: not a valid UTF-8 JSON result ({type(exc).__name__}); re-run its stage"
+        ) from None
     return doc if isinstance(doc, dict) else None
 
 
