@@ -45,6 +45,12 @@ SCHEDULER_PATTERN = re.compile(r"^(tcp|tls|ws|wss|inproc)://\S+$")
 SCHEDULER_DEADLINE_S = 10.0
 #: The raw TCP connect's share of it [s]: a live host answers a connect in milliseconds.
 TCP_CONNECT_TIMEOUT_S = 3.0
+#: How long a plain TCP address is listened to for a banner before Dask's handshake [s].
+BANNER_WAIT_S = 0.5
+#: Largest first Dask message [bytes] believed: its 8-byte little-endian length prefix is
+#: a few hundred bytes for a handshake; a text banner read as one is exabytes, which Dask
+#: would try to allocate (a MemoryError, then a client stuck closing for 20 s).
+MAX_FIRST_MESSAGE_BYTES = 1 << 26
 SCHEDULER_HINT = "check that a Dask scheduler (`dask scheduler`) runs there and the port is right"
 
 
@@ -162,8 +168,11 @@ def _tcp_connect(address: str, timeout_s: float) -> None:
     if endpoint is None:
         return
     try:
-        with socket.create_connection(endpoint, timeout=timeout_s):
-            pass
+        with socket.create_connection(endpoint, timeout=timeout_s) as sock:
+            if urlsplit(address).scheme == "tcp":
+                _refuse_banner(address, sock)
+    except DualarmError:
+        raise
     except TimeoutError:
         raise _scheduler_error(
             address, f"no answer to a TCP connect within {timeout_s:g} s"
@@ -172,6 +181,28 @@ def _tcp_connect(address: str, timeout_s: float) -> None:
         raise _scheduler_error(address, f"unknown host ({exc.strerror})") from None
     except OSError as exc:
         raise _scheduler_error(address, f"cannot connect ({exc.strerror or exc})") from None
+
+
+def _refuse_banner(address: str, sock: socket.socket) -> None:
+    """Refuses a service that speaks first with something no Dask message starts with."""
+    sock.settimeout(BANNER_WAIT_S)
+    first = b""
+    deadline = time.monotonic() + BANNER_WAIT_S
+    try:
+        while len(first) < 8 and time.monotonic() < deadline:
+            chunk = sock.recv(8 - len(first))
+            if not chunk:
+                break
+            first += chunk
+    except (TimeoutError, OSError):
+        pass  # silent (as a scheduler may be until spoken to): Dask's handshake decides
+    if len(first) == 8 and int.from_bytes(first, "little") <= MAX_FIRST_MESSAGE_BYTES:
+        return
+    if first:
+        shown = first.decode("ascii", "replace").strip() or repr(first)
+        raise _scheduler_error(
+            address, f"not a Dask scheduler (it sent something else first: {shown!r}...)"
+        )
 
 
 class _Handshake:

@@ -261,7 +261,7 @@ def _allowed_keys(model: type[BaseModel], loc: tuple[Any, ...]) -> list[str]:
     return sorted(fields)
 
 
-def _source_of(path: str, sources: dict[str, str], overrides: Sequence[str]) -> str:
+def source_of(path: str, sources: dict[str, str], overrides: Sequence[str]) -> str:
     """Where the value at dotted ``path`` came from: the ``--set`` item, or a file."""
     best = None
     for item in overrides:
@@ -285,10 +285,14 @@ def validate(model: type[M], data: dict[str, Any], sources: dict[str, str], over
         cross = (err.get("ctx") or {}).get("error")
         if isinstance(cross, CrossFieldError) and cross.fields:
             paths = [".".join(p for p in (field, f) if p) for f in cross.fields]
-            where = "; ".join(f"{p} from {_source_of(p, sources, overrides)}" for p in paths)
+            where = "; ".join(f"{p} from {source_of(p, sources, overrides)}" for p in paths)
             msg = f"{cross} [{where}]"
-            raise ConfigError(_source_of(paths[0], sources, overrides), paths[0], msg) from None
-        source = _source_of(field, sources, overrides) if field else sources.get("", "<config>")
+            raise ConfigError(source_of(paths[0], sources, overrides), paths[0], msg) from None
+        source = source_of(field, sources, overrides) if field else sources.get("", "<config>")
+        if len(loc) == 1 and not source.startswith(OVERRIDE_SOURCE):
+            # a top-level key is written in the experiment file, even when its value was
+            # read from a section file (``bogus: ../configs/robot.yaml``)
+            source = sources.get("", "<config>")
         if err["type"] == "extra_forbidden":
             allowed = _allowed_keys(model, loc)
             msg = "unknown key" + (f"; allowed keys are: {', '.join(allowed)}" if allowed else "")
@@ -298,6 +302,9 @@ def validate(model: type[M], data: dict[str, Any], sources: dict[str, str], over
             msg = err["msg"].removeprefix("Value error, ")
             if "input" in err and not isinstance(err["input"], dict | list):
                 msg += f" (got {_short(err['input'])})"
+        section_file = sources.get(field) if len(loc) == 1 else None
+        if section_file not in (None, source, OVERRIDE_SOURCE):
+            msg += f" (its value was read from the section file {section_file})"
         raise ConfigError(source, field, msg) from None
 
 

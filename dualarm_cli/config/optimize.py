@@ -332,7 +332,12 @@ class RunSpec(StrictModel):
 class ExperimentConfig(StrictModel):
     """Which runs make up the experiment and how its trials are executed."""
 
-    name: str = Field("optimize", pattern=r"^[A-Za-z0-9_\-]+$", description="Output sub-folder.")
+    name: str = Field(
+        "optimize",
+        pattern=r"^[A-Za-z0-9_\-]+$",
+        max_length=100,
+        description="Output sub-folder (at most 100 characters: a file name's limit is 255).",
+    )
     table: Literal["none", "table1", "table2"] = Field("none", description="Paper table to write.")
     runs: tuple[RunSpec, ...] = Field(
         (), max_length=20, description="Rows; empty = one run of the optimizer section."

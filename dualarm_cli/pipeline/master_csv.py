@@ -13,8 +13,10 @@ Checked before any simulation, each failure one line naming the file, the data r
 (1-based, header excluded), the joint and the value:
 
 * columns ``t, q1 … q7``, 3 to :data:`MAX_ROWS` rows, every value finite;
-* times strictly increasing, the motion at most :data:`MAX_DURATION_S` long (a typo such
-  as ``1e10`` s is an error here, not an out-of-memory later);
+* every |q| ≤ :data:`MAX_ABS_Q_RAD`, even with limit violations allowed;
+* times increasing by at least :data:`MIN_STEP_S`, the motion at most
+  :data:`MAX_DURATION_S` long (a typo such as ``1e10`` s is an error here, not an
+  out-of-memory later);
 * the first sample equal to ``robot.q_left_start_rad`` within ``motion.start_tolerance_rad``
   (the grasp ``T_LR`` of eq (3) is fixed at that pose);
 * positions inside the model's joint ranges, |velocity| ≤ ``trajectory.max_velocity_rad_s``
@@ -30,7 +32,7 @@ from typing import NamedTuple
 import numpy as np
 import pandas as pd
 
-from dualarm_cli.errors import ConfigError
+from dualarm_cli.errors import ConfigError, DualarmError
 from dualarm_cli.planning.timeline import clamped_quintic
 from dualarm_cli.robot.model import NQ
 
@@ -39,6 +41,11 @@ COLUMNS = ("t", *(f"q{j}" for j in range(1, NQ + 1)))
 MAX_ROWS = 100_000
 #: Longest master motion [s]: the holds are capped at 600 s each, the motion likewise.
 MAX_DURATION_S = 600.0
+#: Shortest step between samples [s]: closer samples make the spline's system singular.
+MIN_STEP_S = 1e-6
+#: Largest |q| [rad] even with ``allow_limit_violations``: no joint turns further, and the
+#: slave's inverse kinematics and the spline stay finite.
+MAX_ABS_Q_RAD = 10.0
 #: Points per sample interval (besides the samples) where velocity and acceleration are checked.
 CHECK_POINTS_PER_INTERVAL = 16
 
@@ -81,18 +88,27 @@ def _table(path: str) -> tuple[np.ndarray, np.ndarray]:
         row, col = bad[0]
         raw = df[COLUMNS[col]].iloc[row]
         raise ConfigError(path, FIELD, f"row {row + 1}, {COLUMNS[col]}: {raw!s} is not finite")
+    far = np.argwhere(np.abs(values[:, 1:]) > MAX_ABS_Q_RAD)
+    if len(far):
+        row, col = far[0]
+        raise ConfigError(
+            path,
+            FIELD,
+            f"row {row + 1}, q{col + 1}: {values[row, col + 1]:g} rad; every joint value must "
+            f"lie within ±{MAX_ABS_Q_RAD:g} rad",
+        )
     return values[:, 0], values[:, 1:]
 
 
 def _check_time(path: str, t: np.ndarray) -> None:
     steps = np.diff(t)
-    if (steps <= 0).any():
-        row = int(np.flatnonzero(steps <= 0)[0]) + 2
+    if (steps < MIN_STEP_S).any():
+        row = int(np.flatnonzero(steps < MIN_STEP_S)[0]) + 2
         raise ConfigError(
             path,
             FIELD,
-            f"row {row}, t: {t[row - 1]:g} s is not after {t[row - 2]:g} s "
-            "(times must increase strictly)",
+            f"row {row}, t: {t[row - 1]:g} s is not at least {MIN_STEP_S:g} s after "
+            f"{t[row - 2]:g} s (times must increase strictly)",
         )
     if t[-1] - t[0] > MAX_DURATION_S:
         raise ConfigError(
@@ -149,7 +165,10 @@ def check_master_csv(
             f"= {q_start[j]:.6g} rad by more than motion.start_tolerance_rad = "
             f"{start_tolerance_rad:g} rad",
         )
-    spline = clamped_quintic(t, q)
+    try:
+        spline = clamped_quintic(t, q)
+    except (DualarmError, ValueError, np.linalg.LinAlgError) as exc:
+        raise ConfigError(path, FIELD, f"the samples admit no spline ({exc})") from None
     problems: list[str] = []
     found: set[str] = set()
     peaks = [0.0, 0.0]
@@ -179,6 +198,10 @@ def check_master_csv(
             ),
         )
         for i, (what, values, lo, hi, unit, limit) in enumerate(checks):
+            if not np.isfinite(values).all():
+                raise ConfigError(
+                    path, FIELD, f"the spline through the samples has a {what} that is not finite"
+                )
             if i:
                 peaks[i - 1] = max(peaks[i - 1], float(np.abs(values).max()))
             hit = _first_violation(values, lo, hi)

@@ -26,7 +26,7 @@ import numpy as np
 import pandas as pd
 
 from dualarm_cli.cache import ResultCache, canonical_json
-from dualarm_cli.config.base import compose, validate
+from dualarm_cli.config.base import compose, source_of, validate
 from dualarm_cli.config.optimize import OptimizeStageConfig
 from dualarm_cli.config.plan import PlanStageConfig
 from dualarm_cli.config.sweep import SweepStageConfig
@@ -68,7 +68,6 @@ def load_sweep(path: Path, overrides: list[str]) -> tuple[SweepStageConfig, list
     base = {k: v for k, v in data.items() if k != "sweep"}
     axes = cfg.sweep.axes
     cases = cfg.sweep.selected_cases
-    source = sources.get("sweep", str(path))
     points = []
     grid = itertools.product(cases.items() or [None], itertools.product(*axes.values()))
     for index, (case, combo) in enumerate(grid):
@@ -81,28 +80,34 @@ def load_sweep(path: Path, overrides: list[str]) -> tuple[SweepStageConfig, list
         try:
             point_cfg = validate(OptimizeStageConfig, point, sources, overrides)
         except ConfigError as exc:
-            raise _point_error(exc, source, values, case) from None
+            raise _point_error(exc, sources, overrides, values, case) from None
         if case:
             values = {"case": case[0], **values}
         points.append(GridPoint(index, values, point_cfg))
     return cfg, points
 
 
-def _point_error(exc: ConfigError, source: str, values: dict, case) -> ConfigError:
-    """The point's error, naming the axis (or the case key) whose value it is about."""
+def _point_error(
+    exc: ConfigError, sources: dict[str, str], overrides: list[str], values: dict, case
+) -> ConfigError:
+    """The point's error, naming the axis (or the case key) whose value it is about and
+    where that axis was set (the sweep file, or the ``--set`` that set it)."""
 
     def about(key: str) -> bool:
         return exc.field == key or exc.field.startswith(key + ".")
 
     axis = next((k for k in values if about(k)), None)
     if axis is not None:
-        return ConfigError(source, f"sweep.axes.{axis}", f"value {values[axis]!r}: {exc.message}")
+        field = f"sweep.axes.{axis}"
+        source = source_of(field, sources, overrides)
+        return ConfigError(source, field, f"value {values[axis]!r}: {exc.message}")
     if case:
         key = next((k for k in case[1] if about(k)), None)
         if key is not None:
+            field = f"sweep.cases.{case[0]}.{key}"
             return ConfigError(
-                source,
-                f"sweep.cases.{case[0]}.{key}",
+                source_of(field, sources, overrides),
+                field,
                 f"value {case[1][key]!r}: {exc.message}",
             )
     return exc
