@@ -8,6 +8,8 @@ from __future__ import annotations
 import logging
 import os
 import socket
+import subprocess
+import sys
 import threading
 import time
 from pathlib import Path
@@ -16,6 +18,7 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
+from dualarm_cli import cli as app_module
 from dualarm_cli import datafile
 from dualarm_cli.cache import ResultCache, make_key
 from dualarm_cli.cli import app
@@ -328,6 +331,7 @@ def test_a_scheduler_address_sending_a_banner_is_refused_within_the_deadline(tmp
     server.listen(8)
     server.settimeout(0.2)
     stop = threading.Event()
+    held: list[socket.socket] = []  # kept open, as an SSH server waits for the client
 
     def serve():
         while not stop.is_set():
@@ -335,22 +339,28 @@ def test_a_scheduler_address_sending_a_banner_is_refused_within_the_deadline(tmp
                 conn, _ = server.accept()
             except OSError:
                 continue
-            with conn:
-                conn.sendall(b"SSH-2.0-OpenSSH_9.2p1 not-dask\r\n")
-                time.sleep(0.1)
+            conn.sendall(b"SSH-2.0-OpenSSH_9.2p1 not-dask\r\n")
+            held.append(conn)
 
     thread = threading.Thread(target=serve, daemon=True)
     thread.start()
     address = f"tcp://127.0.0.1:{server.getsockname()[1]}"
+    # a process of its own: a half-built Dask client left behind keeps the process from
+    # exiting (its close waits 20 s) and prints "Exception ignored in Client.__del__"
+    env = {**os.environ, "PYTHONPATH": str(Path(app_module.__file__).parents[1])}
+    argv = [sys.executable, "-m", "dualarm_cli.cli", "optimize", "--quiet", "--no-cache"]
+    argv += ["--scheduler", address, "--out", str(tmp_path / "o")]
     start = time.monotonic()
     try:
-        res = runner.invoke(
-            app, ["optimize", "--quiet", "--scheduler", address, "--out", str(tmp_path / "o")]
-        )
+        res = subprocess.run(argv, capture_output=True, text=True, env=env, timeout=60)
     finally:
         stop.set()
         thread.join(2)
+        for conn in held:
+            conn.close()
         server.close()
-    assert time.monotonic() - start < 10
-    one_error_line(res, f"--scheduler {address}", "sent something else first")
-    assert "Exception ignored" not in res.output
+    assert time.monotonic() - start < 10  # start-up included
+    assert res.returncode == 2, res.stderr
+    lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and f"--scheduler {address}" in lines[0], res.stderr
+    assert "sent something else first" in lines[0] and not (tmp_path / "o").exists()
