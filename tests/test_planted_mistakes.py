@@ -150,3 +150,28 @@ def test_the_package_model_files_enter_every_code_fingerprint():
 
     models = set(Path(dualarm_cli.__file__).resolve().parent.rglob("*.xml"))
     assert models and models <= set(module_files(("dualarm_cli.errors",)))
+
+
+def test_a_sparse_q_of_t_file_exceeding_its_limit_only_between_samples_is_refused(tmp_path):
+    from dualarm_cli.errors import ConfigError
+    from dualarm_cli.pipeline.master_csv import check_master_csv
+    from dualarm_cli.planning.timeline import clamped_quintic
+
+    q0 = np.array([-1.768, -0.321, 0.0, 1.588, 0.0, -1.233, -1.768])
+    t = np.array([0.0, 0.4, 2.0])
+    step = np.zeros(7)
+    step[0] = 0.3
+    q = np.vstack([q0, q0 + step, q0])
+    csv = tmp_path / "m.csv"
+    rows = [",".join(f"{x:.17g}" for x in (ti, *qi)) for ti, qi in zip(t, q, strict=True)]
+    csv.write_text("t,q1,q2,q3,q4,q5,q6,q7\n" + "\n".join(rows) + "\n")
+    spline = clamped_quintic(t, q)
+    at_samples = np.abs(spline(t, 2)).max()
+    dense = np.abs(spline(np.linspace(0.0, 2.0, 2001), 2)).max()
+    assert dense > 1.2 * at_samples  # the peak lies between the samples
+    limit = 0.5 * (at_samples + dense)
+    lo, hi = np.full(7, -3.0), np.full(7, 3.0)
+    with pytest.raises(ConfigError, match="acceleration"):
+        check_master_csv(str(csv), q0, lo, hi, 10.0, limit, 1e-6)
+    ok = check_master_csv(str(csv), q0, lo, hi, 10.0, 1.01 * dense, 1e-6)
+    assert ok.peak_acceleration_rad_s2 == pytest.approx(dense, rel=1e-2)
