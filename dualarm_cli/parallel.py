@@ -50,7 +50,7 @@ BANNER_WAIT_S = 0.5
 #: Largest first Dask message [bytes] believed: its 8-byte little-endian length prefix is
 #: a few hundred bytes for a handshake; a text banner read as one is exabytes, which Dask
 #: would try to allocate (a MemoryError, then a client stuck closing for 20 s).
-MAX_FIRST_MESSAGE_BYTES = 1 << 26
+MAX_FIRST_MESSAGE_BYTES = 1 << 20
 SCHEDULER_HINT = "check that a Dask scheduler (`dask scheduler`) runs there and the port is right"
 
 
