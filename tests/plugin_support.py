@@ -49,8 +49,8 @@ def nan_from_2s(context, settings):
             self.dt = dt
 
         def torque(self, k, q, dq):
-            if k * self.dt >= 2.0:
-                return np.full(7, np.nan)
+            if k * self.dt >= 2.0:  # as many torques as joints driven (7, or 14 stacked)
+                return np.full(np.shape(q), np.nan)
             return context.gravity_torque(q)
 
     return NanLater()
