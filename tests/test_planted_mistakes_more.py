@@ -197,3 +197,16 @@ def test_a_run_below_minus_k_a_has_a_negative_margin_from_the_k_a_side():
     assert e1[-1, 0] < -bounds.ka[-1, 0]
     np.testing.assert_allclose(m.min_margin, _margin_by_loop(e1, bounds.ka, bounds.kb), atol=1e-12)
     assert m.min_margin[0] == pytest.approx(e1[-1, 0] + 0.02, abs=1e-12)  # the k_a side
+
+
+def test_ik_toward_a_pose_beyond_a_joint_limit_stays_within_the_limits():
+    from dualarm_cli import Arm, IKSettings, solve_ik
+
+    arm = Arm()
+    lower, upper = arm.limits.q_lower, arm.limits.q_upper
+    q_beyond = np.array([0.3, 0.8, -0.2, -1.2, 0.4, 0.9, 0.0])
+    q_beyond[6] = upper[6] + 0.1  # the flange turned 0.1 rad past joint 7's range
+    q0 = q_beyond.copy()
+    q0[6] = upper[6] - 0.05  # start just inside, where the shortest way is out
+    res = solve_ik(arm, arm.fk(q_beyond), q0, IKSettings(max_iterations=60))
+    assert np.all(res.q >= lower) and np.all(res.q <= upper), res.q - upper
