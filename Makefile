@@ -43,10 +43,10 @@ compare: $(STAMP)
 # stages read the reference's own intervals (docs/runs.md). Review with git diff after.
 reference: $(STAMP)
 	DUALARM_CACHE=off $(BIN)/dualarm reproduce --profile ci --results results/ci --quiet
-	$(BIN)/python -m dualarm_cli.reference results/ci results/reference
+	$(BIN)/python -m dualarm_cli.compare.reference results/ci results/reference
 	DUALARM_CACHE=off $(BIN)/dualarm reproduce --profile ci --results results/ci --quiet \
 	  --only transport --only fastest
-	$(BIN)/python -m dualarm_cli.reference results/ci results/reference
+	$(BIN)/python -m dualarm_cli.compare.reference results/ci results/reference
 
 # The CI profile again on emulated machines: this machine with other CPU code paths
 # (docs/runs.md). Each run is compared with the reference by the kind of its values; the
@@ -83,7 +83,7 @@ format: $(STAMP)
 	$(BIN)/ruff check --fix dualarm_cli tests
 
 bench: $(STAMP)
-	$(BIN)/python -m dualarm_cli.bench --out results/bench --readme README.md
+	$(BIN)/python -m benchmarks --out results/bench --readme README.md
 
 clean:
 	rm -rf $(VENV) .pytest_cache

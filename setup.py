@@ -2,7 +2,7 @@
 
 The project keeps one editable source of its YAML files, the top-level folders; at build
 time they are copied into ``dualarm_cli/_data/`` so that an installed package finds its
-default experiments from any working folder (:mod:`dualarm_cli.resources`). Editable
+default experiments from any working folder (:mod:`dualarm_cli.config.resources`). Editable
 installs read the top-level folders directly.
 """
 

@@ -1,7 +1,7 @@
 """Figures drafted instead of drawn, for tests that check a stage's outputs other than figures.
 
 matplotlib's text layout and rasterizing (each figure's ``tight_layout``, then the PNG and PDF
-``savefig`` of :meth:`dualarm_cli.io.RunWriter.save_figure`) are most of a short stage's
+``savefig`` of :meth:`dualarm_cli.runtime.io.RunWriter.save_figure`) are most of a short stage's
 time: 11 of 16 s of a 0.2 s ``dualarm control`` run. While drafting, a stage still calls
 every figure function with its real arrays, so a plotting call that raises still fails the
 test, and each ``<name>.png`` / ``<name>.pdf`` is written as a placeholder, so the run folder
@@ -26,8 +26,8 @@ def drafting_figures() -> Iterator[None]:
     import matplotlib.pyplot as plt
     from matplotlib.figure import Figure
 
-    from dualarm_cli import io
-    from dualarm_cli.io import RunWriter
+    from dualarm_cli.runtime import io
+    from dualarm_cli.runtime.io import RunWriter
 
     def save_figure(self: RunWriter, name: str, fig: Figure) -> None:
         assert isinstance(fig, Figure) and fig.axes, f"{name}: not a figure with axes"

@@ -7,8 +7,8 @@ import pytest
 
 from dualarm_cli.config.plan import PlanStageConfig
 from dualarm_cli.optimize.params import GAParams
-from dualarm_cli.pipeline.plan import compute_plan
-from dualarm_cli.pipeline.trials import TrialTask, trial_seeds
+from dualarm_cli.stages.plan import compute_plan
+from dualarm_cli.stages.trials import TrialTask, trial_seeds
 from dualarm_cli.trajectory.fitness import FitnessSettings, make_fitness
 
 

@@ -20,15 +20,15 @@ from optimize_support import make_task
 from table_support import differences
 from typer.testing import CliRunner
 
-from dualarm_cli.cache import ResultCache, make_key
 from dualarm_cli.cli import app
 from dualarm_cli.config.base import load_config
 from dualarm_cli.config.control import ControlStageConfig
 from dualarm_cli.config.optimize import OptimizeStageConfig
-from dualarm_cli.pipeline import control as control_stage
-from dualarm_cli.pipeline import trials as executor
-from dualarm_cli.pipeline.optimize import build_tasks
-from dualarm_cli.pipeline.trials import TrialTask, trial_key, trial_seeds
+from dualarm_cli.runtime.cache import ResultCache, make_key
+from dualarm_cli.stages import trials as executor
+from dualarm_cli.stages.control import run as control_stage
+from dualarm_cli.stages.optimize.run import build_tasks
+from dualarm_cli.stages.trials import TrialTask, trial_key, trial_seeds
 from dualarm_cli.trajectory.fitness import FitnessSettings
 
 pytest_plugins = ["optimize_support"]
@@ -64,7 +64,7 @@ def task(waypoints, seed=None, **optimizer) -> TrialTask:
 FIXED_TASK = """
 import numpy as np
 from dualarm_cli.optimize.params import GAParams
-from dualarm_cli.pipeline.trials import TrialTask, trial_key, trial_seeds
+from dualarm_cli.stages.trials import TrialTask, trial_key, trial_seeds
 from dualarm_cli.trajectory.fitness import FitnessSettings
 t = TrialTask("x", 0, "improved", GAParams(generations=3).as_dict(), FitnessSettings(),
               np.linspace(0.0, 1.0, 357).reshape(51, 7), trial_seeds(0, 1)[0])
@@ -104,7 +104,7 @@ def test_key_changes_with_any_config_value_the_seed_or_the_waypoints(waypoints):
 
 def test_key_follows_the_code_the_work_imports(tmp_path, monkeypatch):
     """A module the work imports (even one added later) is in the key; others are not."""
-    from dualarm_cli import cache as cache_module
+    from dualarm_cli.runtime import cache as cache_module
 
     pkg = tmp_path / "dualarm_cli"
     (pkg / "optimize").mkdir(parents=True)
@@ -299,7 +299,7 @@ def test_a_crafted_entry_cannot_run_code(tmp_path):
     path.write_bytes(pickle.dumps({"key": key.digest, "value": Exploit()}))
     assert cache.load(key) is None and not marker.exists()
     # a data file naming a type outside the package (or a function) is refused too
-    from dualarm_cli import datafile
+    from dualarm_cli.runtime import datafile
 
     blob = datafile.dumps({"key": key.digest, "value": 1})
     for name in ("os:system", "subprocess:Popen", "dualarm_cli.cli:app"):
@@ -312,8 +312,8 @@ def test_a_crafted_entry_cannot_run_code(tmp_path):
 
 
 def test_entries_round_trip_the_result_types(waypoints):
-    from dualarm_cli import datafile
-    from dualarm_cli.pipeline.trials import run_trial
+    from dualarm_cli.runtime import datafile
+    from dualarm_cli.stages.trials import run_trial
 
     outcome = run_trial(make_task(waypoints, "esga", generations=2))
     back = datafile.loads(datafile.dumps(outcome))

@@ -16,9 +16,9 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
-from dualarm_cli.calibrate import calibrate, round_up
 from dualarm_cli.cli import app
 from dualarm_cli.compare import compare_dirs
+from dualarm_cli.compare.calibrate import calibrate, round_up
 
 runner = CliRunner()
 TOLERANCES = """\

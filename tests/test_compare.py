@@ -17,7 +17,7 @@ import pytest
 from compare_support import compare, edit, failures, make_dirs, tolerances
 
 from dualarm_cli.compare import compare_dirs
-from dualarm_cli.compare_read import find_tables
+from dualarm_cli.compare.read import find_tables
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -15,8 +15,8 @@ from pathlib import Path
 import pytest
 from compare_support import compare, make_dirs
 
-from dualarm_cli import compare_read
 from dualarm_cli.compare import compare_dirs
+from dualarm_cli.compare import read as compare_read
 
 TABLE = Path("optimize") / "trials.csv"
 

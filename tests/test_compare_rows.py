@@ -10,7 +10,7 @@ import pytest
 from compare_support import compare, edit, failures, make_dirs, tolerances
 
 from dualarm_cli.compare import compare_dirs
-from dualarm_cli.compare_read import infer_key, read_table
+from dualarm_cli.compare.read import infer_key, read_table
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -19,7 +19,7 @@ from dualarm_cli.config.transport import (
     TransportStageConfig,
 )
 from dualarm_cli.errors import ConfigError
-from dualarm_cli.pipeline.transport import read_intervals
+from dualarm_cli.stages.transport.run import read_intervals
 
 ROOT = Path(__file__).parents[1]
 EXPERIMENT = ROOT / "experiments" / "transport.yaml"

@@ -6,12 +6,12 @@ import numpy as np
 import pytest
 from typer.testing import CliRunner
 
-from dualarm_cli import registry
 from dualarm_cli.cli import app
 from dualarm_cli.config.control import ControlStageConfig, RunConfig
 from dualarm_cli.control import BLFController, ComputedTorqueController, PDController
 from dualarm_cli.control.blf_pd import paper_gains
-from dualarm_cli.pipeline.control import build_controller, prepare
+from dualarm_cli.plugins import registry
+from dualarm_cli.stages.control.run import build_controller, prepare
 
 runner = CliRunner()
 TINY = [
@@ -120,8 +120,8 @@ def test_a_good_plugin_runs_in_the_control_stage(tmp_path, draft_figures):
 
 
 def test_the_cache_key_of_a_plugin_run_follows_the_plugin_module(tmp_path, monkeypatch):
-    from dualarm_cli import cache
-    from dualarm_cli.pipeline.control import Case, run_key
+    from dualarm_cli.runtime import cache
+    from dualarm_cli.stages.control.run import Case, run_key
 
     (tmp_path / "keyed_plugin.py").write_text("from plugin_support import zero_torque as make\n")
     monkeypatch.syspath_prepend(str(tmp_path))

@@ -19,7 +19,7 @@ from table_support import differences, tables
 from typer.testing import CliRunner
 
 from dualarm_cli.cli import app
-from dualarm_cli.pipeline import optimize as optimize_stage
+from dualarm_cli.stages.optimize import run as optimize_stage
 
 ROOT = Path(__file__).resolve().parents[1]
 runner = CliRunner()

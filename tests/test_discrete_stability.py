@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from dualarm_cli._mujoco import mujoco
 from dualarm_cli.control.discrete_stability import sampled_pd_map, scan, spectral_radius
+from dualarm_cli.runtime.mujoco_import import mujoco
 
 
 def one_joint_by_hand(m, kp, kd, h, damping):

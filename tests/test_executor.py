@@ -7,7 +7,7 @@ from concurrent.futures import ThreadPoolExecutor
 import numpy as np
 from optimize_support import make_task
 
-from dualarm_cli.pipeline.trials import InlineExecutor, run_trials, trial_seeds
+from dualarm_cli.stages.trials import InlineExecutor, run_trials, trial_seeds
 
 pytest_plugins = ["optimize_support"]
 

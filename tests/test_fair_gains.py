@@ -11,7 +11,7 @@ from dualarm_cli.config.control import ControlStageConfig, RunConfig
 from dualarm_cli.control import AffineBounds, PDGains, paper_gains, sinusoid_reference
 from dualarm_cli.control.fair_gains import fair_gains, linear_part
 from dualarm_cli.errors import ModelError
-from dualarm_cli.pipeline.outcome import label_stopped, outcome
+from dualarm_cli.stages.outcome import label_stopped, outcome
 
 
 def _bounds():

@@ -10,10 +10,10 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from dualarm_cli import io as io_module
 from dualarm_cli.config import PlanStageConfig
 from dualarm_cli.errors import IKError, SimulationError
-from dualarm_cli.io import atomic_write_text, git_revision, open_run
+from dualarm_cli.runtime import io as io_module
+from dualarm_cli.runtime.io import atomic_write_text, git_revision, open_run
 
 
 def test_successful_run_publishes_everything(tmp_path):
@@ -85,8 +85,9 @@ def package_in(monkeypatch, tmp_path):
         monkeypatch.delenv(name, raising=False)
 
     def place(folder: Path) -> None:
-        (folder / "dualarm_cli").mkdir(parents=True, exist_ok=True)
-        monkeypatch.setattr(io_module, "__file__", str(folder / "dualarm_cli" / "io.py"))
+        (folder / "dualarm_cli" / "runtime").mkdir(parents=True, exist_ok=True)
+        fake = folder / "dualarm_cli" / "runtime" / "io.py"
+        monkeypatch.setattr(io_module, "__file__", str(fake))
 
     return place
 
@@ -99,7 +100,7 @@ def test_git_revision_is_the_checkouts_head_and_marks_uncommitted_changes(tmp_pa
     """
     repo = tmp_path / "repo"
     package_in(repo)
-    tracked = repo / "dualarm_cli" / "io.py"
+    tracked = repo / "dualarm_cli" / "runtime" / "io.py"
     tracked.write_text("one\n")
     _git(repo, "init", "-q")
     _git(repo, "add", ".")
@@ -123,7 +124,7 @@ def test_git_revision_is_unknown_outside_a_repository(tmp_path, package_in):
 
 def test_git_revision_of_this_checkout():
     """Inside the project's own checkout the manifest names its HEAD (skipped in an sdist)."""
-    root = Path(io_module.__file__).resolve().parents[1]
+    root = Path(io_module.__file__).resolve().parents[2]
     try:
         head = _git(root, "rev-parse", "HEAD")
     except (OSError, subprocess.CalledProcessError):
@@ -166,7 +167,7 @@ def _pandas_csv(tmp_path, df, float_format="%.10g") -> bytes:
 
 
 def test_write_csv_writes_pandas_bytes_for_float_tables(tmp_path, rng):
-    from dualarm_cli.io import write_csv
+    from dualarm_cli.runtime.io import write_csv
 
     special = [np.nan, np.inf, -np.inf, -0.0, 0.0, 5e-324, 1e300, 123456789012.0, 0.1 + 0.2]
     for shape, with_special in (((50, 3), False), ((200, 9), True), ((1, 2), True)):
@@ -181,7 +182,7 @@ def test_write_csv_writes_pandas_bytes_for_float_tables(tmp_path, rng):
 
 
 def test_write_csv_matches_pandas_on_edge_tables(tmp_path):
-    from dualarm_cli.io import write_csv
+    from dualarm_cli.runtime.io import write_csv
 
     frames = [
         pd.DataFrame({"a": [1, 2], "b": [0.5, np.nan]}),  # an int column

@@ -161,7 +161,7 @@ def test_works_without_a_writable_cache_folder():
 
 def test_importing_the_package_does_not_import_numba():
     code = (
-        "import sys, dualarm_cli.trajectory.fitness, dualarm_cli.pipeline.trials; "
+        "import sys, dualarm_cli.trajectory.fitness, dualarm_cli.stages.trials; "
         "print('numba' in sys.modules)"
     )
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)

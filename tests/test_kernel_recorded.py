@@ -62,7 +62,7 @@ def test_kernel_gives_the_recorded_values(fitness):
 
 if __name__ == "__main__":
     from dualarm_cli.config.plan import PlanStageConfig
-    from dualarm_cli.pipeline.plan import compute_plan
+    from dualarm_cli.stages.plan import compute_plan
     from dualarm_cli.trajectory.fitness import FitnessSettings, make_fitness
 
     fit = make_fitness(compute_plan(PlanStageConfig()).waypoints.q_left, FitnessSettings())

@@ -87,8 +87,8 @@ def test_the_estimated_run_weighs_the_box_and_lifts_it():
     """
     from dualarm_cli.config.base import load_config
     from dualarm_cli.config.transport import TransportStageConfig
-    from dualarm_cli.pipeline.transport import prepare
-    from dualarm_cli.pipeline.transport_run import run_transport
+    from dualarm_cli.stages.transport.run import prepare
+    from dualarm_cli.stages.transport.simulate import run_transport
 
     cfg = load_config(
         TransportStageConfig,

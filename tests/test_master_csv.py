@@ -11,8 +11,8 @@ from dualarm_cli import paper
 from dualarm_cli.cli import app
 from dualarm_cli.config.transport import MotionConfig
 from dualarm_cli.errors import ConfigError
-from dualarm_cli.pipeline.master_csv import check_master_csv
 from dualarm_cli.robot.model import Arm
+from dualarm_cli.stages.master_csv import check_master_csv
 
 Q0 = np.array(paper.Q_LEFT_START_RAD)
 DELTA = np.array([0.0, -0.04, 0.0, -0.83, 0.0, -0.79, 0.0])

@@ -186,7 +186,7 @@ def test_bad_config_exits_2_with_one_line(tmp_path):
 def test_full_default_run_holds_the_barrier_for_20_s():
     from dualarm_cli.config.base import load_config
     from dualarm_cli.config.control import ControlStageConfig
-    from dualarm_cli.pipeline.control import compute_control
+    from dualarm_cli.stages.control.run import compute_control
 
     cfg = load_config(
         ControlStageConfig,
@@ -207,7 +207,7 @@ def test_full_default_run_holds_the_barrier_for_20_s():
 
 
 def test_a_disturbance_after_the_end_is_one_warning(caplog):
-    from dualarm_cli.pipeline.control import warn_meaningless
+    from dualarm_cli.stages.control.run import warn_meaningless
 
     cfg = load_config(
         ControlStageConfig, ROOT / "experiments/control.yaml", ["simulation.duration_s=5"]
@@ -251,8 +251,8 @@ def tiny_cfg():
 
 
 def test_runs_and_figures_in_two_processes_write_the_same_files(tmp_path, tiny_cfg):
-    from dualarm_cli.io import open_run
-    from dualarm_cli.pipeline.control import compute_control, write_outputs
+    from dualarm_cli.runtime.io import open_run
+    from dualarm_cli.stages.control.run import compute_control, write_outputs
 
     cfg, folders = tiny_cfg, {}
     for jobs in (1, 2):
@@ -276,9 +276,9 @@ def _broken_figure():
 
 
 def test_a_figure_failing_in_a_worker_fails_the_stage(tmp_path, tiny_cfg, monkeypatch):
-    from dualarm_cli.io import open_run
-    from dualarm_cli.pipeline import control_outputs
-    from dualarm_cli.pipeline.control import compute_control
+    from dualarm_cli.runtime.io import open_run
+    from dualarm_cli.stages.control import outputs as control_outputs
+    from dualarm_cli.stages.control.run import compute_control
 
     quiet = tiny_cfg.robustness.model_copy(update={"enabled": False})
     res = compute_control(tiny_cfg.model_copy(update={"robustness": quiet}))

@@ -12,7 +12,7 @@ from typer.testing import CliRunner
 
 from dualarm_cli.cli import app
 from dualarm_cli.config.plan import PlanStageConfig
-from dualarm_cli.pipeline.plan import compute_plan
+from dualarm_cli.stages.plan import compute_plan
 from dualarm_cli.trajectory.fitness import FitnessSettings, make_fitness
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -22,8 +22,8 @@ from typer.testing import CliRunner
 from dualarm_cli.cli import app
 from dualarm_cli.config.base import load_config
 from dualarm_cli.config.transport import TransportStageConfig
-from dualarm_cli.pipeline.transport import master_timing, prepare
-from dualarm_cli.pipeline.transport_run import run_transport
+from dualarm_cli.stages.transport.run import master_timing, prepare
+from dualarm_cli.stages.transport.simulate import run_transport
 
 pytest_plugins = ["transport_support"]
 
@@ -235,12 +235,12 @@ def test_the_intervals_optimized_on_the_spot_are_optimizes_best(tmp_path):
     """
     import dataclasses
 
-    from dualarm_cli.cache import ResultCache
     from dualarm_cli.config.optimize import OptimizeStageConfig
     from dualarm_cli.config.plan import PlanStageConfig
-    from dualarm_cli.pipeline.optimize import build_tasks
-    from dualarm_cli.pipeline.plan import compute_plan
-    from dualarm_cli.pipeline.trials import run_trials, trial_key
+    from dualarm_cli.runtime.cache import ResultCache
+    from dualarm_cli.stages.optimize.run import build_tasks
+    from dualarm_cli.stages.plan import compute_plan
+    from dualarm_cli.stages.trials import run_trials, trial_key
 
     cfg = load_config(TransportStageConfig, EXPERIMENT, ["motion.intervals_csv=null"])
     q = compute_plan(PlanStageConfig(robot=cfg.robot, planner=cfg.planner)).waypoints.q_left

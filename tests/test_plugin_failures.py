@@ -19,9 +19,9 @@ from pathlib import Path
 import pytest
 from typer.testing import CliRunner
 
-from dualarm_cli import registry
-from dualarm_cli.cache import ResultCache
 from dualarm_cli.cli import app
+from dualarm_cli.plugins import registry
+from dualarm_cli.runtime.cache import ResultCache
 
 ROOT = Path(__file__).resolve().parents[1]
 TESTS = Path(__file__).resolve().parent

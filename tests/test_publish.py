@@ -17,7 +17,7 @@ from typer.testing import CliRunner
 from dualarm_cli.cli import app
 from dualarm_cli.config.plan import PlanStageConfig
 from dualarm_cli.errors import SimulationError
-from dualarm_cli.io import OutputError, open_run, remove_stale
+from dualarm_cli.runtime.io import OutputError, open_run, remove_stale
 
 runner = CliRunner()
 
@@ -25,7 +25,7 @@ KILLED_WHILE_PUBLISHING = """
 import os, signal, sys
 from pathlib import Path
 from dualarm_cli.config.plan import PlanStageConfig
-from dualarm_cli.io import open_run
+from dualarm_cli.runtime.io import open_run
 with open_run(Path(sys.argv[1]), "plan", PlanStageConfig(), 0) as run:
     run.write_json("summary.json", {"half": True})
     os.kill(os.getpid(), signal.SIGKILL)  # as a kill arrives between writing and renaming
@@ -283,7 +283,7 @@ def test_a_failed_run_replaces_only_a_previous_failed_run(tmp_path):
 CONCURRENT_WRITER = """
 import os, sys, time
 from pathlib import Path
-from dualarm_cli import io
+from dualarm_cli.runtime import io
 from dualarm_cli.config.plan import PlanStageConfig
 # the manifest's git and package look-ups take most of a publish; without them the swaps of
 # the two processes come often, and each rename is slowed down (as on a slow file system) so

@@ -19,10 +19,10 @@ from dualarm_cli.optimize.esga import esga, improved
 from dualarm_cli.optimize.newton import newton_pass
 from dualarm_cli.optimize.params import GAParams
 from dualarm_cli.optimize.result import Bounds, CountingFitness
-from dualarm_cli.pipeline.reproduce import STEPS, _stage_runner, load_profile
-from dualarm_cli.pipeline.sweep import load_sweep
-from dualarm_cli.pipeline.trials import trial_key
 from dualarm_cli.report import readings as rd
+from dualarm_cli.stages.reproduce import STEPS, _stage_runner, load_profile
+from dualarm_cli.stages.sweep import load_sweep
+from dualarm_cli.stages.trials import trial_key
 from tests.optimize_support import fitness, make_task, waypoints  # noqa: F401
 
 #: the module itself (``dualarm_cli.optimize.esga`` the name is the function)
@@ -301,7 +301,7 @@ def test_readings_sweep_is_cases_times_schemes():
 def test_ci_profile_runs_a_small_readings_grid():
     step = next(s for s in STEPS if s.name == "readings")
     assert (step.stage, step.experiment, step.out) == ("sweep", "readings.yaml", "readings")
-    assert _stage_runner("sweep").__module__ == "dualarm_cli.pipeline.sweep"
+    assert _stage_runner("sweep").__module__ == "dualarm_cli.stages.sweep"
     sets = load_profile(ROOT / "experiments" / "profiles.yaml", "ci", Path("r"))
     cfg, points = load_sweep(READINGS, sets["readings"])
     assert [p.values for p in points] == [

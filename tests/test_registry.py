@@ -9,9 +9,9 @@ import pytest
 from typer.testing import CliRunner
 
 import dualarm_cli as da
-from dualarm_cli import registry
 from dualarm_cli.cli import app
 from dualarm_cli.errors import PluginError
+from dualarm_cli.plugins import registry
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = Path(__file__).resolve().parent / "data"

@@ -16,7 +16,7 @@ pytest_plugins = ["transport_support"]
 PROBE = """
 import json, sys
 import numpy as np
-from dualarm_cli._mujoco import mujoco
+from dualarm_cli.runtime.mujoco_import import mujoco
 from dualarm_cli.sim.dual_scene import load_scene
 from dualarm_cli.errors import RenderUnavailableError
 from dualarm_cli.sim.render import render_states
@@ -110,7 +110,7 @@ import sys, types, pathlib
 pkg = types.ModuleType("dualarm_cli")
 pkg.__path__ = [str(pathlib.Path(sys.argv[1]))]
 sys.modules["dualarm_cli"] = pkg
-from dualarm_cli import _mujoco as _gl
+from dualarm_cli.runtime import mujoco_import as _gl
 from dualarm_cli.sim.render import render_states
 from dualarm_cli.sim.dual_scene import load_scene
 from dualarm_cli.errors import RenderUnavailableError

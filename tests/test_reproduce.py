@@ -11,7 +11,7 @@ from typer.testing import CliRunner
 
 from dualarm_cli.cli import app
 from dualarm_cli.errors import ConfigError
-from dualarm_cli.pipeline.reproduce import STEPS, load_profile
+from dualarm_cli.stages.reproduce import STEPS, load_profile
 
 ROOT = Path(__file__).resolve().parents[1]
 runner = CliRunner()

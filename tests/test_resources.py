@@ -12,8 +12,8 @@ import pytest
 import yaml
 from typer.testing import CliRunner
 
-from dualarm_cli import resources
 from dualarm_cli.cli import app
+from dualarm_cli.config import resources
 
 ROOT = Path(__file__).resolve().parents[1]
 runner = CliRunner()

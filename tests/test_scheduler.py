@@ -22,8 +22,8 @@ from contextlib import contextmanager, suppress
 import pytest
 from typer.testing import CliRunner
 
-from dualarm_cli import parallel
 from dualarm_cli.cli import app
+from dualarm_cli.runtime import parallel
 
 runner = CliRunner()
 HANG_GUARD_S = 15.0

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from dualarm_cli.errors import DualarmError
-from dualarm_cli.sim.pool import JOBS_ENV, default_jobs, map_shared, result, shared_pool
+from dualarm_cli.runtime.pool import JOBS_ENV, default_jobs, map_shared, result, shared_pool
 
 
 def _scaled(shared: np.ndarray, item: int) -> tuple[int, int, np.ndarray]:
@@ -52,7 +52,7 @@ import sys
 sys.path.insert(0, sys.argv[1])
 import pytest
 from dualarm_cli.errors import DualarmError
-from dualarm_cli.sim.pool import map_shared
+from dualarm_cli.runtime.pool import map_shared
 from test_sim_pool import _TwoFieldsError, _fails
 with pytest.raises(DualarmError, match=r"mypkg:ctrl: torque\\(\\) returned shape \\(3,\\)"):
     map_shared(_fails, None, [0, 1, 2], jobs=2)

@@ -12,8 +12,8 @@ import pytest
 from optimize_support import make_task
 from threadpoolctl import threadpool_info, threadpool_limits
 
-from dualarm_cli.parallel import open_executor
-from dualarm_cli.pipeline import trials
+from dualarm_cli.runtime.parallel import open_executor
+from dualarm_cli.stages import trials
 
 
 def blas_threads(_: object = None) -> int:

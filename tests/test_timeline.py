@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from dualarm_cli.config import IKConfig, PlanStageConfig
-from dualarm_cli.pipeline.plan import compute_plan
 from dualarm_cli.planning.master_slave import relative_pose_error
 from dualarm_cli.planning.timeline import dual_reference, master_reference
+from dualarm_cli.stages.plan import compute_plan
 
 
 @pytest.fixture(scope="module")

@@ -1,7 +1,7 @@
 """Config pieces the ``control`` and ``transport`` stages share (paper §4, §6).
 
 Defined once here: the run-name pattern, the controller field (a built-in name or a
-``module:attribute`` plug-in, checked by :func:`dualarm_cli.registry.check_spec`), the
+``module:attribute`` plug-in, checked by :func:`dualarm_cli.plugins.registry.check_spec`), the
 fields every run has, the control-period check, and the cross-section checks that run
 names are unique and that every field naming a run names one.
 """
@@ -13,9 +13,9 @@ from typing import Annotated, Any, Literal
 
 from pydantic import AfterValidator, Field, model_validator
 
-from dualarm_cli import registry
 from dualarm_cli.config.base import CrossFieldError, StrictModel
 from dualarm_cli.errors import PluginError
+from dualarm_cli.plugins import registry
 
 RunName = Annotated[str, Field(pattern=r"^[a-z][a-z0-9_]*$", max_length=40)]
 BUILTIN_CONTROLLERS = ("blf", "pd", "computed_torque")

@@ -12,12 +12,13 @@ from typing import Annotated, Any, Literal
 
 from pydantic import AfterValidator, Field, JsonValue, field_validator, model_validator
 
-from dualarm_cli import paper, registry
+from dualarm_cli import paper
 from dualarm_cli.config.base import CrossFieldError, StrictModel
 from dualarm_cli.config.plan import PlannerConfig
 from dualarm_cli.config.robot import RobotConfig
 from dualarm_cli.errors import PluginError
 from dualarm_cli.optimize.params import CMAParams, GAParams, GradientParams
+from dualarm_cli.plugins import registry
 from dualarm_cli.trajectory.fitness import FitnessSettings
 
 GA_ALGORITHMS = ("sga", "esga", "improved")

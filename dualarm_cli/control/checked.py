@@ -16,7 +16,7 @@ import numpy as np
 
 from dualarm_cli.control.reference import ErrorBounds, JointReference
 from dualarm_cli.errors import PluginError
-from dualarm_cli.plugin_calls import failure, plugin_call, real_array
+from dualarm_cli.runtime.plugin_calls import failure, plugin_call, real_array
 
 
 class CheckedController:

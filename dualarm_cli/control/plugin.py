@@ -1,7 +1,7 @@
 """The controller plugin protocol and the three built-in factories (paper §4, §6).
 
 A controller enters the control and transport stages as a *factory*: a callable
-``factory(context, settings)`` that the registry (:mod:`dualarm_cli.registry`) finds by a
+``factory(context, settings)`` that the registry (:mod:`dualarm_cli.plugins.registry`) finds by a
 built-in name (``blf``, ``pd``, ``computed_torque``), an entry point of the group
 ``dualarm.controllers``, or a ``module:attribute`` string in a run's ``controller`` field.
 

@@ -1,6 +1,6 @@
 """The optimizer protocol: what a method of the intervals receives and returns (§3, §5.2).
 
-Every optimizer, built-in or plugged in (:mod:`dualarm_cli.registry`), is called as::
+Every optimizer, built-in or plugged in (:mod:`dualarm_cli.plugins.registry`), is called as::
 
     result = solve(fitness, bounds, rng, budget, settings)
 
@@ -35,10 +35,10 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from dualarm_cli import registry
 from dualarm_cli.errors import DualarmError, PluginError
 from dualarm_cli.optimize.result import BatchFitness, Bounds, OptimizerResult
-from dualarm_cli.plugin_calls import plugin_call, real_array
+from dualarm_cli.plugins import registry
+from dualarm_cli.runtime.plugin_calls import plugin_call, real_array
 
 
 class Optimizer(Protocol):
@@ -128,7 +128,7 @@ def call_optimizer(
 
     Args:
         name: The method's name or ``module:attribute`` string (for messages and tables).
-        solve: The resolved callable (:func:`dualarm_cli.registry.get_optimizer`).
+        solve: The resolved callable (:func:`dualarm_cli.plugins.registry.get_optimizer`).
         fitness, bounds, rng, budget, settings: As in the module docstring.
 
     Returns:

@@ -18,9 +18,9 @@ import pandas as pd
 
 from dualarm_cli import paper
 from dualarm_cli.errors import DualarmError
-from dualarm_cli.io import atomic_write_text, markdown_table, replace_between_markers
 from dualarm_cli.report.provenance import provenance
 from dualarm_cli.report.verdicts import PARTLY, WITHIN, Verdict, markdown, verdicts
+from dualarm_cli.runtime.io import atomic_write_text, markdown_table, replace_between_markers
 
 #: The verdict rows of REPORT.md as a table, beside it.
 VERDICTS_CSV = "verdicts.csv"
@@ -330,7 +330,7 @@ def _docs_prefix(root: Path) -> str:
     """Path from ``root`` to the project's docs/ (links of the verdict table)."""
     import os
 
-    from dualarm_cli.resources import PACKAGE_DIR
+    from dualarm_cli.config.resources import PACKAGE_DIR
 
     docs = PACKAGE_DIR.parent / "docs"
     return os.path.relpath(docs.parent, root.resolve()) + "/" if docs.is_dir() else ""
@@ -376,7 +376,7 @@ README_BEGIN, README_END = "<!-- verdicts:begin -->", "<!-- verdicts:end -->"
 
 def sync_readme(root: Path, rows) -> Path | None:
     """Rewrites the README's verdict table when ``root`` is the project's ``results/``."""
-    from dualarm_cli.resources import PACKAGE_DIR
+    from dualarm_cli.config.resources import PACKAGE_DIR
 
     project = PACKAGE_DIR.parent
     readme = project / "README.md"

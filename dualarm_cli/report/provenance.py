@@ -1,7 +1,7 @@
 """Where a section's numbers come from, and whether its run is the paper's full experiment.
 
 Every run folder's ``manifest.json`` records the experiment file, the ``--set`` overrides,
-the profile, the seed, the git revision and the date (:func:`dualarm_cli.io.invocation`).
+the profile, the seed, the git revision and the date (:func:`dualarm_cli.runtime.io.invocation`).
 :func:`provenance` turns that into the first lines of a ``REPORT.md`` section and compares
 the run's resolved config with what ``make reproduce`` (the ``full`` profile) would run for
 the same step: a run that differs is marked *exploratory*, with the differing keys.
@@ -43,9 +43,9 @@ def _flat(d: Any, prefix: str = "") -> dict[str, Any]:
 def full_profile_config(step: str, root: Path) -> dict[str, Any] | None:
     """The resolved config ``make reproduce`` runs for ``step`` (results under ``root``)."""
     from dualarm_cli.config.base import load_config
+    from dualarm_cli.config.resources import STAGES, experiments_dir
     from dualarm_cli.errors import DualarmError
-    from dualarm_cli.pipeline.reproduce import STEPS, load_profile
-    from dualarm_cli.resources import STAGES, experiments_dir
+    from dualarm_cli.stages.reproduce import STEPS, load_profile
 
     step_of = {s.name: s for s in STEPS}
     if step not in step_of:

@@ -16,10 +16,10 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from dualarm_cli._mujoco import mujoco
 from dualarm_cli.errors import ModelError
 from dualarm_cli.numerics import inv_se3, matmul, norm
 from dualarm_cli.robot.iiwa14_data import N_JOINTS
+from dualarm_cli.runtime.mujoco_import import mujoco
 
 MODEL_DIR = Path(__file__).parent / "models"
 FLANGE = "flange"

@@ -15,9 +15,9 @@ from typing import NamedTuple
 
 import numpy as np
 
-from dualarm_cli._mujoco import mujoco
 from dualarm_cli.numerics import matvec
 from dualarm_cli.robot.model import vector_norm
+from dualarm_cli.runtime.mujoco_import import mujoco
 from dualarm_cli.sim.dual_scene import SIDES, SceneIndex, box_pose, grasp_forces, squeeze_force
 
 

@@ -13,10 +13,10 @@ from pathlib import Path
 
 import numpy as np
 
-from dualarm_cli._mujoco import mujoco
 from dualarm_cli.errors import ModelError
 from dualarm_cli.numerics import dot, matvec, norm
 from dualarm_cli.robot.model import MODEL_DIR
+from dualarm_cli.runtime.mujoco_import import mujoco
 
 SCENE_XML = MODEL_DIR / "dual_arm_scene.xml"
 #: The two arm slots of the dual-arm scene, master first (their name prefixes' stems).

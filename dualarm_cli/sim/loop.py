@@ -13,9 +13,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from dualarm_cli._mujoco import mujoco
 from dualarm_cli.errors import ModelError, SimulationError
-from dualarm_cli.plugin_calls import real_array
+from dualarm_cli.runtime.mujoco_import import mujoco
+from dualarm_cli.runtime.plugin_calls import real_array
 from dualarm_cli.sim.step_kernel import SIZE_MISMATCH
 
 if TYPE_CHECKING:

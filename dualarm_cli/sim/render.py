@@ -2,7 +2,7 @@
 
 MuJoCo's offscreen renderer needs an OpenGL backend; on a headless machine that is EGL
 (``MUJOCO_GL=egl``, Mesa on the CPU; the Makefile sets it). Where no backend can be made
-(see the guarded import in :mod:`dualarm_cli._mujoco`) or no context can be created,
+(see the guarded import in :mod:`dualarm_cli.runtime.mujoco_import`) or no context can be created,
 :func:`render_states` raises :class:`~dualarm_cli.errors.RenderUnavailableError`, which
 callers turn into a one-line warning while every other output is still written.
 """
@@ -15,9 +15,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from dualarm_cli import _mujoco as _gl
-from dualarm_cli._mujoco import mujoco
 from dualarm_cli.errors import RenderUnavailableError
+from dualarm_cli.runtime import mujoco_import as _gl
+from dualarm_cli.runtime.mujoco_import import mujoco
 
 log = logging.getLogger(__name__)
 

@@ -16,9 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from dualarm_cli._mujoco import mujoco
 from dualarm_cli.errors import ModelError
 from dualarm_cli.robot.model import NQ, resolve_model_file
+from dualarm_cli.runtime.mujoco_import import mujoco
 
 
 @dataclass(frozen=True)

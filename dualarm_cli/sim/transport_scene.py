@@ -23,9 +23,9 @@ from typing import Literal
 
 import numpy as np
 
-from dualarm_cli._mujoco import mujoco
 from dualarm_cli.errors import ModelError
 from dualarm_cli.numerics import inv_se3, matmul, matvec
+from dualarm_cli.runtime.mujoco_import import mujoco
 from dualarm_cli.sim.dual_scene import (
     SIDES,
     SceneIndex,

@@ -1,0 +1,7 @@
+"""``python -m dualarm_cli.cli``: the ``dualarm`` command."""
+
+import sys
+
+from dualarm_cli.cli import main
+
+sys.exit(main())

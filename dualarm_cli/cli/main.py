@@ -1,0 +1,418 @@
+"""The ``dualarm`` command line: parse, load and validate the config, call the library, write.
+
+Every :class:`~dualarm_cli.errors.DualarmError` ends the command with one line on stderr
+and exit code 2. Stage logic lives in :mod:`dualarm_cli.stages`; this module only wires
+options to it.
+"""
+
+from __future__ import annotations
+
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from dualarm_cli.cli import compare as cli_compare
+from dualarm_cli.cli.guard import State, out_console, run_guarded
+from dualarm_cli.errors import DualarmError
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    help="Reproduce dual-arm coordinated transport (plan, optimize, control, transport).",
+)
+
+ConfigOpt = Annotated[
+    Path | None,
+    typer.Option(
+        "--config",
+        "-c",
+        help="Experiment YAML (default: the stage's file of the package's experiments/, "
+        "see `dualarm config show STAGE`).",
+    ),
+]
+SetOpt = Annotated[
+    list[str] | None,
+    typer.Option("--set", help="Override any config key: dotted.key=value (repeatable)."),
+]
+OutOpt = Annotated[
+    Path | None,
+    typer.Option(
+        "--out",
+        help="The folder this run writes, exactly (default: results/<stage>; optimize: "
+        "results/optimize/<experiment.name>, e.g. results/optimize/table1).",
+        show_default=False,
+    ),
+]
+AllowReferenceOpt = Annotated[
+    bool,
+    typer.Option(
+        "--allow-reference",
+        help="Also write inside a reference folder (a folder named reference holding "
+        "tolerances.yaml, e.g. results/reference), which is refused otherwise (default: off).",
+    ),
+]
+QuietOpt = Annotated[
+    bool, typer.Option("--quiet", "-q", help="No progress bars or summary (default: off).")
+]
+JobsOpt = Annotated[
+    int | None,
+    typer.Option(help="Sets experiment.jobs (default: the config's): local worker processes."),
+]
+SchedulerOpt = Annotated[
+    str | None,
+    typer.Option(
+        help="Dask scheduler address tcp://HOST:PORT (instead of local --jobs; default: none)."
+    ),
+]
+NoCacheOpt = Annotated[
+    bool,
+    typer.Option(
+        "--no-cache",
+        help="Neither reuse nor store finished trials/runs (default: cache in "
+        "$DUALARM_CACHE or results/.cache).",
+    ),
+]
+
+
+@app.callback()
+def main_options(
+    debug: Annotated[
+        bool,
+        typer.Option(
+            "--debug",
+            help="After a plugin's one-line error, also print the plugin's own traceback "
+            "(default: off).",
+        ),
+    ] = False,
+) -> None:
+    """Options of every command (before the command's name: dualarm --debug optimize …)."""
+    State.debug = debug
+
+
+def _out(out: Path | None, default: str | None) -> Path | None:
+    """The output folder: ``--out`` or the stage's default (checked in :func:`_stage`).
+
+    ``default=None``: the stage derives it from its config (optimize: one folder per
+    experiment) and checks it itself before any work.
+    """
+    return out if out is not None else (Path(default) if default is not None else None)
+
+
+def _config_path(config: Path | None, stage: str) -> Path:
+    if config is not None:
+        return config
+    from dualarm_cli.config.resources import experiment_path
+
+    return experiment_path(stage)
+
+
+def _stage(
+    run: Callable[..., dict],
+    stage: str,
+    config: Path | None,
+    set_,
+    allow_reference: bool,
+    out: Path | None,
+    *args,
+    **kwargs,
+):
+    """Calls a stage's ``run_from_cli`` with the run's provenance recorded (io.invocation).
+
+    The output folder is checked first, before any work, once the experiment file is known
+    (a folder holding it is refused).
+    """
+    from dualarm_cli.runtime.io import invocation
+    from dualarm_cli.runtime.outdir import allowing_reference, check_output_dir
+
+    path = _config_path(config, stage)
+    with invocation(path, list(set_ or [])) as written, allowing_reference(allow_reference):
+        out = check_output_dir(out) if out is not None else None
+        summary = run(path, list(set_ or []), out, *args, **kwargs)
+    return {**(summary or {}), "_written": list(written)}
+
+
+@app.command()
+def plan(
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    out: OutOpt = None,
+    quiet: QuietOpt = False,
+    allow_reference: AllowReferenceOpt = False,
+) -> None:
+    """Master path, IK of both arms, slave velocities/accelerations (paper §2, §5.1)."""
+    from dualarm_cli.stages import plan as stage
+
+    run_guarded(
+        lambda: _stage(
+            stage.run_from_cli,
+            "plan",
+            config,
+            set_,
+            allow_reference,
+            _out(out, "results/plan"),
+            quiet,
+        ),
+        quiet,
+    )
+
+
+@app.command()
+def optimize(
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    out: OutOpt = None,
+    quiet: QuietOpt = False,
+    allow_reference: AllowReferenceOpt = False,
+    algorithm: Annotated[
+        str | None,
+        typer.Option(
+            help="Sets optimizer.algorithm (default: the config's; improved): sga | esga | "
+            "improved | gradient | cma, an entry point of dualarm.optimizers, or "
+            "module:attribute (a plugin). Runs it alone (no table)."
+        ),
+    ] = None,
+    scheme: Annotated[
+        int | None,
+        typer.Option(
+            help="Sets optimizer.scheme (default: the config's; 1): the feature-selection "
+            "scheme of eq (13), 1, 2 or 3; runs the improved algorithm alone."
+        ),
+    ] = None,
+    trials: Annotated[
+        int | None,
+        typer.Option(
+            help="Sets experiment.trials (default: the config's): independent trials per run; "
+            "a deterministic method (gradient) runs once."
+        ),
+    ] = None,
+    seed: Annotated[
+        int | None,
+        typer.Option(help="Sets seed (default: the config's; 0): root of every trial's seed."),
+    ] = None,
+    jobs: JobsOpt = None,
+    scheduler: SchedulerOpt = None,
+    no_cache: NoCacheOpt = False,
+) -> None:
+    """GA optimization of the 50 time intervals (paper §3, §5.2): Tables 1–2, Figures 5–7."""
+    from dualarm_cli.stages.optimize import run as stage
+
+    run_guarded(
+        lambda: _stage(
+            stage.run_from_cli,
+            "optimize",
+            config,
+            set_,
+            allow_reference,
+            _out(out, None),
+            quiet,
+            algorithm=algorithm,
+            scheme=scheme,
+            trials=trials,
+            seed=seed,
+            jobs=jobs,
+            scheduler=scheduler,
+            cache=not no_cache,
+        ),
+        quiet,
+        cache=not no_cache,
+    )
+
+
+@app.command()
+def sweep(
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    out: OutOpt = None,
+    quiet: QuietOpt = False,
+    allow_reference: AllowReferenceOpt = False,
+    jobs: JobsOpt = None,
+    scheduler: SchedulerOpt = None,
+    no_cache: NoCacheOpt = False,
+) -> None:
+    """A grid of optimize runs (seeds × schemes × weights or limits) into one tidy table."""
+    from dualarm_cli.stages import sweep as stage
+
+    run_guarded(
+        lambda: _stage(
+            stage.run_from_cli,
+            "sweep",
+            config,
+            set_,
+            allow_reference,
+            _out(out, "results/sweep"),
+            quiet,
+            jobs=jobs,
+            scheduler=scheduler,
+            cache=not no_cache,
+        ),
+        quiet,
+        cache=not no_cache,
+    )
+
+
+@app.command()
+def control(
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    out: OutOpt = None,
+    quiet: QuietOpt = False,
+    allow_reference: AllowReferenceOpt = False,
+    no_cache: NoCacheOpt = False,
+) -> None:
+    """Single-arm barrier-Lyapunov PD versus PD and computed torque in MuJoCo (paper §4, §6)."""
+    from dualarm_cli.stages.control import run as stage
+
+    run_guarded(
+        lambda: _stage(
+            stage.run_from_cli,
+            "control",
+            config,
+            set_,
+            allow_reference,
+            _out(out, "results/control"),
+            quiet,
+            cache=not no_cache,
+        ),
+        quiet,
+        cache=not no_cache,
+    )
+
+
+@app.command()
+def transport(
+    config: ConfigOpt = None,
+    set_: SetOpt = None,
+    out: OutOpt = None,
+    quiet: QuietOpt = False,
+    allow_reference: AllowReferenceOpt = False,
+    no_cache: NoCacheOpt = False,
+) -> None:
+    """The 10 kg dual-arm lift in MuJoCo (paper §4.3, §6): Figures 9–10 and a table."""
+    from dualarm_cli.stages.transport import run as stage
+
+    run_guarded(
+        lambda: _stage(
+            stage.run_from_cli,
+            "transport",
+            config,
+            set_,
+            allow_reference,
+            _out(out, "results/transport"),
+            quiet,
+            cache=not no_cache,
+        ),
+        quiet,
+        cache=not no_cache,
+    )
+
+
+# compare and calibrate live in cli/compare.py (this module only registers them, here: the
+# order of --help)
+app.command()(cli_compare.compare)
+app.command()(cli_compare.calibrate)
+
+
+@app.command()
+def reproduce(
+    profile: Annotated[
+        str, typer.Option(help="Profile in experiments/profiles.yaml: full | ci.")
+    ] = "full",
+    results: Annotated[Path, typer.Option("--results", help="Results folder.")] = Path("results"),
+    experiments: Annotated[
+        Path | None,
+        typer.Option(
+            "--experiments", help="Folder of the experiment files (default: the package's)."
+        ),
+    ] = None,
+    only: Annotated[
+        list[str] | None, typer.Option(help="Run only these steps (repeatable).")
+    ] = None,
+    quiet: QuietOpt = False,
+    allow_reference: AllowReferenceOpt = False,
+) -> None:
+    """The whole paper: plan, Tables 1–2, control, transport, then REPORT.md (one display)."""
+    from dualarm_cli.stages.reproduce import reproduce as run
+
+    run_guarded(lambda: run(results, profile, experiments, quiet, only, allow_reference), quiet)
+
+
+@app.command()
+def report(
+    results: Annotated[
+        Path, typer.Option("--results", help="Results folder holding the stages' outputs.")
+    ] = Path("results"),
+    quiet: QuietOpt = False,
+) -> None:
+    """Writes RESULTS/REPORT.md: every table and figure of the paper beside ours."""
+    from dualarm_cli.report.paper_report import write_report
+
+    def _run() -> None:
+        path = write_report(results)
+        if not quiet:
+            out_console.print(f"wrote {path}", markup=False, highlight=False)
+
+    run_guarded(_run, quiet)
+
+
+config_app = typer.Typer(
+    add_completion=False, no_args_is_help=True, help="Show or copy the default configs."
+)
+app.add_typer(config_app, name="config")
+StageArg = Annotated[
+    str,
+    typer.Argument(help="plan | optimize | table1 | table2 | control | transport | sweep"),
+]
+
+
+@config_app.command("show")
+def config_show(stage: StageArg, set_: SetOpt = None, config: ConfigOpt = None) -> None:
+    """Prints the fully resolved config of a stage (its default experiment, or --config)."""
+
+    def _run() -> None:
+        from dualarm_cli.config.base import dump_resolved, load_config
+        from dualarm_cli.config.resources import STAGES, default_config
+
+        if config is None:
+            cfg = default_config(stage, set_ or [])
+        else:
+            import importlib
+
+            if stage not in STAGES:
+                raise DualarmError(f"unknown stage {stage!r}; stages are: {', '.join(STAGES)}")
+            module, _, name = STAGES[stage][1].partition(":")
+            model = getattr(importlib.import_module(module), name)
+            cfg = load_config(model, config, set_ or [])
+        out_console.print(dump_resolved(cfg), markup=False, highlight=False, end="")
+
+    run_guarded(_run, True)
+
+
+@config_app.command("init")
+def config_init(
+    dest: Annotated[Path, typer.Argument(help="Folder to write configs/ and experiments/ into.")],
+) -> None:
+    """Writes the default configs/ and experiments/ YAML files into DEST for editing."""
+
+    def _run() -> None:
+        from dualarm_cli.config.resources import write_defaults
+
+        written = write_defaults(dest)
+        out_console.print(
+            f"wrote {len(written)} files into {dest} (configs/, experiments/); run e.g. "
+            f"dualarm plan --config {dest / 'experiments' / 'plan.yaml'}",
+            markup=False,
+            highlight=False,
+        )
+
+    run_guarded(_run, True)
+
+
+def main() -> None:  # pragma: no cover - console entry for python -m
+    app(prog_name="dualarm")
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

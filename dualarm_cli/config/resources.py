@@ -1,0 +1,88 @@
+"""The experiment and config files the package carries, found from any working folder.
+
+The project's one editable source of them is the top-level ``experiments/`` and
+``configs/`` of the checkout. A built wheel carries a copy made at build time
+(``setup.py`` copies both folders into ``dualarm_cli/_data/``); an editable install or a
+checkout reads the top-level folders themselves. :func:`data_root` finds whichever
+exists, so ``dualarm plan`` with no ``--config`` works in any folder.
+"""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+from typing import Any
+
+from dualarm_cli.errors import DualarmError
+
+PACKAGE_DIR = Path(__file__).resolve().parents[1]
+FOLDERS = ("configs", "experiments")
+#: Stage (and ``dualarm config`` name) → its default experiment file and config model.
+STAGES: dict[str, tuple[str, str]] = {
+    "plan": ("plan.yaml", "dualarm_cli.config.plan:PlanStageConfig"),
+    "optimize": ("optimize.yaml", "dualarm_cli.config.optimize:OptimizeStageConfig"),
+    "table1": ("table1.yaml", "dualarm_cli.config.optimize:OptimizeStageConfig"),
+    "table2": ("table2.yaml", "dualarm_cli.config.optimize:OptimizeStageConfig"),
+    "control": ("control.yaml", "dualarm_cli.config.control:ControlStageConfig"),
+    "transport": ("transport.yaml", "dualarm_cli.config.transport:TransportStageConfig"),
+    "sweep": ("sweep.yaml", "dualarm_cli.config.sweep:SweepStageConfig"),
+}
+
+
+def data_root() -> Path:
+    """The folder holding ``configs/`` and ``experiments/`` (wheel copy or checkout)."""
+    for root in (PACKAGE_DIR / "_data", PACKAGE_DIR.parent):
+        if all((root / f).is_dir() for f in FOLDERS):
+            return root
+    raise DualarmError(
+        f"the default experiment files are missing (looked in {PACKAGE_DIR / '_data'} and "
+        f"{PACKAGE_DIR.parent}); reinstall the package or pass --config"
+    )
+
+
+def experiments_dir() -> Path:
+    """Folder of the default experiment files (and ``profiles.yaml``)."""
+    return data_root() / "experiments"
+
+
+def experiment_path(stage: str) -> Path:
+    """The default experiment file of a stage (``plan``, ``optimize``, ``table1``, …)."""
+    if stage not in STAGES:
+        raise DualarmError(f"unknown stage {stage!r}; stages are: {', '.join(STAGES)}")
+    return experiments_dir() / STAGES[stage][0]
+
+
+def default_config(stage: str, overrides: tuple[str, ...] | list[str] = ()) -> Any:
+    """The validated default config of a stage, with optional ``--set``-style overrides."""
+    import importlib
+
+    from dualarm_cli.config.base import load_config
+
+    path = experiment_path(stage)
+    module, _, name = STAGES[stage][1].partition(":")
+    model = getattr(importlib.import_module(module), name)
+    if stage == "sweep":
+        from dualarm_cli.stages.sweep import load_sweep
+
+        return load_sweep(path, list(overrides))[0]
+    return load_config(model, path, list(overrides))
+
+
+def write_defaults(dest: Path) -> list[Path]:
+    """Copies ``configs/`` and ``experiments/`` into ``dest`` for editing.
+
+    Existing files are never overwritten: a file already there is an error naming it,
+    and nothing is written.
+    """
+    root = data_root()
+    sources = [p for f in FOLDERS for p in sorted((root / f).rglob("*.yaml"))]
+    targets = [dest / p.relative_to(root) for p in sources]
+    clash = [t for t in targets if t.exists()]
+    if clash:
+        raise DualarmError(f"{clash[0]}: already exists; choose an empty folder")
+    if dest.exists() and not dest.is_dir():
+        raise DualarmError(f"{dest}: is a file, not a folder")
+    for src, dst in zip(sources, targets, strict=True):
+        dst.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copyfile(src, dst)
+    return targets

@@ -1,0 +1,1 @@
+"""The ``optimize`` stage (Tables 1–2, Figures 5–7): run, tables."""

@@ -1,0 +1,286 @@
+"""The ``transport`` stage: the 10 kg coordinated lift in MuJoCo (paper §4.3, §6).
+
+The master (left) arm follows the optimized master trajectory — the time intervals of
+``optimize``'s best result, or optimized on the spot from the config's seed — and the
+slave (right) the trajectory derived from it through the fixed grasp (exact twist map by
+default, the paper's differential method selectable), between a 4 s hold before and a 4 s
+hold after (the paper's timeline). Every configured run (controller × box model) is
+simulated on a fresh scene; the stage writes Figure 9 (rendered frames) and an animation,
+Figure 10 (a)–(g), the error/torque/box table with the paper's claims beside ours, the
+claims table, time series and ``summary.json`` (:mod:`.transport_outputs`). The runs share
+the reference and may run in worker processes (:mod:`dualarm_cli.runtime.pool`) with the same
+results. Without GL every output but the frames and the animation is written and one
+warning says why. A required run that blows up fails the stage (exit 2) after everything
+is written.
+"""
+
+from __future__ import annotations
+
+import logging
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from dualarm_cli.config.base import load_config
+from dualarm_cli.config.plan import PlanStageConfig
+from dualarm_cli.config.transport import TransportRunConfig, TransportStageConfig
+from dualarm_cli.control import JointReference
+from dualarm_cli.errors import ConfigError, DualarmError, SimulationError
+from dualarm_cli.planning.timeline import dual_reference
+from dualarm_cli.robot.dual import DualArm, build_dual_arm
+from dualarm_cli.runtime.cache import ResultCache
+from dualarm_cli.runtime.io import open_run
+from dualarm_cli.runtime.pool import default_jobs, map_shared
+from dualarm_cli.runtime.progress import progress_bar
+from dualarm_cli.sim import SimSettings
+from dualarm_cli.stages import controllers
+from dualarm_cli.stages.master_csv import check_master_csv
+from dualarm_cli.stages.transport.outputs import write_outputs
+from dualarm_cli.stages.transport.simulate import build_tasks, run_transport, scene_for
+from dualarm_cli.stages.transport.trials import lift_over_trials
+from dualarm_cli.stages.transport.types import (
+    MasterTiming,
+    RunOutcome,
+    TransportResult,
+    TransportSetup,
+)
+from dualarm_cli.trajectory.fitness import make_fitness
+
+__all__ = [
+    "MasterTiming",
+    "TransportResult",
+    "TransportSetup",
+    "compute_transport",
+    "master_from_csv",
+    "master_timing",
+    "prepare",
+    "read_intervals",
+    "run_from_cli",
+    "write_outputs",
+]
+
+log = logging.getLogger(__name__)
+
+
+#: Largest intervals CSV read [bytes] and longest motion it may describe [s] (as master_csv).
+MAX_INTERVALS_BYTES = 1 << 20
+MAX_MOTION_S = 600.0
+
+
+def read_intervals(path: str, n: int) -> np.ndarray:
+    """The ``interval_s`` column of a CSV, checked: n finite values > 0 [s].
+
+    Raises:
+        ConfigError: Missing file, missing column, wrong count or a bad value.
+    """
+    field = "motion.intervals_csv"
+    p = Path(path)
+    if not p.is_file():
+        raise ConfigError(
+            path,
+            field,
+            "file not found (run `dualarm optimize --config experiments/table2.yaml` in this "
+            "folder first, or set it to null to optimize on the spot)",
+        )
+    if p.stat().st_size > MAX_INTERVALS_BYTES:
+        raise ConfigError(path, field, f"larger than {MAX_INTERVALS_BYTES} bytes")
+    try:
+        df = pd.read_csv(p)
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
+        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise ConfigError(path, field, f"cannot read CSV: {first}") from None
+    if "interval_s" not in df.columns:
+        raise ConfigError(path, field, f"no 'interval_s' column; columns are: {list(df.columns)}")
+    x = pd.to_numeric(df["interval_s"], errors="coerce").to_numpy(float)
+    if len(x) != n:
+        raise ConfigError(path, field, f"has {len(x)} intervals, the planner has {n} steps")
+    if not np.all(np.isfinite(x) & (x > 0)):
+        raise ConfigError(path, field, "every interval must be a finite number > 0 s")
+    if x.sum() > MAX_MOTION_S:
+        raise ConfigError(
+            path, field, f"the intervals add up to {x.sum():.4g} s; at most {MAX_MOTION_S:g} s"
+        )
+    return x
+
+
+def master_timing(
+    cfg: TransportStageConfig,
+    waypoints: np.ndarray,
+    cache: ResultCache | None = None,
+    given: tuple[np.ndarray, str] | None = None,
+) -> MasterTiming:
+    """Reads the intervals, or optimizes them on the spot (seed ``cfg.seed``, the best of
+    ``motion.optimize_trials`` trials, seeded as ``optimize`` seeds them).
+
+    ``given``: intervals [s] (n,) and a description of where they come from, used instead
+    (the lifts over every trial of :mod:`.transport_trials`).
+    """
+    from dualarm_cli.stages.trials import TrialTask, run_trials, trial_seeds
+
+    fitness = make_fitness(waypoints, cfg.trajectory.to_settings())
+    if given is not None:
+        x, source = np.asarray(given[0], float), given[1]
+    elif cfg.motion.intervals_csv is not None:
+        x = read_intervals(cfg.motion.intervals_csv, cfg.planner.n_steps)
+        source = f"file {cfg.motion.intervals_csv}"
+    else:
+        o, n = cfg.optimizer, cfg.motion.optimize_trials
+        seeds = trial_seeds(cfg.seed, n)
+        settings, fit = o.algorithm_settings(), cfg.trajectory.to_settings()
+        bounds, budget = tuple(o.interval_bounds_s), o.evaluation_budget
+        tasks = [
+            TrialTask(
+                "transport", t, o.algorithm, settings, fit, waypoints, seeds[t], bounds, budget
+            )
+            for t in range(n)
+        ]
+        outs = run_trials(tasks, cache=cache)
+        best = min(outs, key=lambda out: out.parts.total)
+        x = best.feasible.intervals
+        how = f" (scheme {o.scheme}, newton {o.newton_mode})" if o.algorithm == "improved" else ""
+        source = (
+            f"optimized on the spot: {o.algorithm}{how}, seed {cfg.seed}, best of {n} "
+            f"trial(s): test {best.trial + 1}"
+        )
+    scaled = x * cfg.motion.time_scale
+    peaks = fitness.peaks(scaled, joints="all")
+    return MasterTiming(
+        scaled,
+        source,
+        float(fitness(x)),
+        float(peaks.velocity[0]),
+        float(peaks.acceleration[0]),
+        np.asarray(waypoints, float),
+    )
+
+
+def master_from_csv(cfg: TransportStageConfig, dual: DualArm) -> MasterTiming:
+    """The master's own trajectory (``motion.master_csv``), checked against the start pose,
+    the model's joint ranges and the ``trajectory`` limits (:mod:`.master_csv`)."""
+    m, path = cfg.motion, cfg.motion.master_csv
+    limits = dual.left.limits
+    samples = check_master_csv(
+        path,
+        dual.q_left_start,
+        limits.q_lower,
+        limits.q_upper,
+        cfg.trajectory.max_velocity_rad_s,
+        cfg.trajectory.max_acceleration_rad_s2,
+        m.start_tolerance_rad,
+        m.time_scale,
+        m.allow_limit_violations,
+    )
+    for warning in samples.warnings:
+        log.warning("%s", warning)
+    intervals = np.diff(samples.t_s)
+    try:  # eq (9) of the samples as waypoints, before time_scale, as for the intervals
+        fitness = float(make_fitness(samples.q_rad, cfg.trajectory)(intervals / m.time_scale))
+    except DualarmError:  # no joint moves: eq (9) has nothing to measure
+        fitness = float("nan")
+    return MasterTiming(
+        intervals,
+        f"master_csv {path} ({len(samples.t_s)} samples)",
+        fitness,
+        samples.peak_velocity_rad_s,
+        samples.peak_acceleration_rad_s2,
+        samples.q_rad,
+        samples.warnings,
+    )
+
+
+def prepare(cfg: TransportStageConfig, cache: ResultCache | None = None) -> TransportSetup:
+    """Plans the master waypoints, fixes their timing, and builds both arms' reference."""
+    from dualarm_cli.stages.plan import compute_plan
+
+    dual = build_dual_arm(cfg.robot)
+    if cfg.motion.master_csv is not None:
+        timing = master_from_csv(cfg, dual)
+    else:
+        q_waypoints = compute_plan(
+            PlanStageConfig(robot=cfg.robot, planner=cfg.planner), dual
+        ).waypoints.q_left
+        timing = master_timing(cfg, q_waypoints, cache)
+    return setup_for(cfg, dual, timing)
+
+
+def setup_for(cfg: TransportStageConfig, dual: DualArm, timing: MasterTiming) -> TransportSetup:
+    """Both arms' reference, bounds and simulation settings for a master timing."""
+    sim, p = cfg.simulation, cfg.planner
+    dt = sim.substeps * sim.timestep_s
+    ref = dual_reference(
+        dual,
+        timing.waypoints,
+        timing.intervals_s,
+        cfg.motion.hold_before_s,
+        cfg.motion.hold_after_s,
+        dt,
+        p.ik,
+        p.slave_method,
+        p.dt_velocity_s,
+        p.dt_acceleration_s,
+    )
+    joint_ref = {
+        "left": JointReference(ref.t, ref.q_left, ref.dq_left, ref.ddq_left),
+        "right": JointReference(ref.t, ref.q_right, ref.dq_right, ref.ddq_right),
+    }
+    affine = cfg.bounds.to_bounds()
+    bounds = {side: affine.error_bounds(r) for side, r in joint_ref.items()}
+    settings = SimSettings(len(ref.t), dt, sim.substeps, sim.joint_limit_margin_rad)
+    return TransportSetup(cfg, dual, timing, ref, joint_ref, bounds, settings)
+
+
+def _run_item(setup: TransportSetup, run: TransportRunConfig) -> RunOutcome:
+    """One run of :func:`compute_transport` (module level: workers receive it)."""
+    return run_transport(setup, run)
+
+
+def compute_transport(
+    cfg: TransportStageConfig, progress=None, cache: ResultCache | None = None, jobs: int = 1
+) -> TransportResult:
+    """The reference, then every run (no I/O); ``cache`` serves on-the-spot optimization.
+
+    ``jobs``: worker processes for the runs, which share the reference and are
+    independent (each on its own scene), so the result does not depend on it.
+    """
+    advance = progress or (lambda: None)
+    controllers.resolve_controllers(cfg.runs)  # a bad plug-in fails before the reference
+    setup = prepare(cfg, cache)
+    plugins = [run for run in cfg.runs if not run.is_builtin]
+    if plugins:  # probed (torque shape) on the run's own scene before any simulation
+        scene = scene_for(cfg, setup.joint_ref["left"].q[0], setup.joint_ref["right"].q[0])
+        for run in plugins:
+            build_tasks(setup, run, scene)
+    advance()
+    runs = list(cfg.runs)
+    outs = map_shared(_run_item, setup, runs, jobs, lambda i, out: advance())
+    over = lift_over_trials(setup, jobs) if cfg.motion.trial_intervals_csv else None
+    outcomes = {run.name: out for run, out in zip(runs, outs, strict=True)}
+    return TransportResult(setup, outcomes, over)
+
+
+def run_from_cli(
+    config_path: Path,
+    overrides: list[str],
+    out: Path,
+    quiet: bool,
+    cache: bool = True,
+    jobs: int | None = None,
+) -> dict:
+    """Loads the config, runs the lift, writes ``out`` atomically (``cache=False``: trials
+    optimized on the spot are neither reused nor stored). ``jobs``: worker processes for
+    the runs, the frames and the figures; default
+    :func:`~dualarm_cli.runtime.pool.default_jobs` (``$DUALARM_SIM_JOBS`` or the cores)."""
+    cfg = load_config(TransportStageConfig, config_path, overrides)
+    jobs = default_jobs() if jobs is None else jobs
+    with progress_bar("transport: reference and runs", len(cfg.runs) + 1, quiet) as advance:
+        res = compute_transport(cfg, advance, ResultCache.from_env(cache), jobs)
+    with open_run(out, "transport", cfg, cfg.seed) as run_dir:
+        summary = write_outputs(run_dir, res, jobs)
+        failed = [o for o in res.outcomes.values() if o.run.required and not o.completed]
+        if failed:
+            first = failed[0]
+            raise SimulationError(
+                f"required run {first.run.name!r} blew up: {first.failure}", first.failure_time_s
+            )
+    return summary

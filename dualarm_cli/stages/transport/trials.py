@@ -1,0 +1,140 @@
+"""The 10 kg lift over every GA trial: how much the §6 claims depend on which trial won.
+
+The lifted master trajectory is the best of Table 2's trials (paper §5.2), the outcome of
+a stochastic search: another seed, or the last bits of another machine, picks another
+trial, and a claim measured on one lift (max |e1| < 0.004 rad, paper §6) can hold for one
+trial and fail for the next. With ``motion.trial_intervals_csv`` (every trial's reported
+intervals, as ``optimize`` writes ``trial_intervals.csv``) the proposed run is lifted once
+per trial, each on its own reference built exactly as the main lift's, and every claim is
+reported as "holds in k of N trials" with its range (``over_trials.csv``, ``summary.json``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from dualarm_cli.config.transport import TransportStageConfig
+from dualarm_cli.errors import ConfigError
+from dualarm_cli.runtime.pool import map_shared
+from dualarm_cli.sim.dual_scene import SIDES
+from dualarm_cli.stages.transport.tables import PAPER_CLAIMS, _meets, arm_metrics
+from dualarm_cli.stages.transport.types import TransportSetup
+
+FIELD = "motion.trial_intervals_csv"
+#: Largest file read [bytes]: 100 trials × 50 intervals is ≈ 0.2 MB.
+MAX_BYTES = 8 << 20
+COLUMNS = ("run", "test", "index", "interval_s")
+
+
+def read_trial_intervals(path: str, n: int) -> list[tuple[str, int, np.ndarray]]:
+    """Every trial's intervals from a CSV with columns run, test, index, interval_s.
+
+    Args:
+        path: The CSV (``optimize`` writes it as ``trial_intervals.csv``).
+        n: Intervals per trial (the planner's steps).
+
+    Returns:
+        ``(run, test, intervals [s] (n,))`` per trial, in file order.
+
+    Raises:
+        ConfigError: Missing or oversized file, missing columns, a trial without n
+            intervals, or an interval that is not a finite number > 0.
+    """
+    p = Path(path)
+    if not p.is_file():
+        raise ConfigError(
+            path, FIELD, "file not found (optimize writes it beside best_intervals.csv)"
+        )
+    if p.stat().st_size > MAX_BYTES:
+        raise ConfigError(path, FIELD, f"larger than {MAX_BYTES} bytes")
+    try:
+        df = pd.read_csv(p)
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
+        first = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        raise ConfigError(path, FIELD, f"cannot read CSV: {first}") from None
+    missing = [c for c in COLUMNS if c not in df.columns]
+    if missing:
+        raise ConfigError(
+            path, FIELD, f"missing column(s) {missing}; needs {list(COLUMNS)}, has {list(df)}"
+        )
+    out = []
+    for (run, test), g in df.groupby(["run", "test"], sort=False):
+        x = pd.to_numeric(g.sort_values("index")["interval_s"], errors="coerce").to_numpy(float)
+        if len(x) != n:
+            raise ConfigError(
+                path, FIELD, f"trial {run!r} test {test} has {len(x)} intervals, not {n}"
+            )
+        if not np.all(np.isfinite(x) & (x > 0)):
+            raise ConfigError(
+                path, FIELD, f"trial {run!r} test {test}: every interval must be finite, > 0 s"
+            )
+        out.append((str(run), int(test), x))
+    if not out:
+        raise ConfigError(path, FIELD, "holds no trial")
+    return out
+
+
+def _lift(shared: tuple[TransportSetup, Any], item: tuple[str, int, np.ndarray]) -> list[dict]:
+    """One trial's lift of the proposed run: its claim rows (module level: for workers)."""
+    from dualarm_cli.stages.transport.run import master_timing, setup_for
+    from dualarm_cli.stages.transport.simulate import run_transport
+
+    main, run_cfg = shared
+    cfg, (label, test, x) = main.cfg, item
+    timing = master_timing(cfg, main.timing.waypoints, given=(x, f"{label} test {test}"))
+    setup = setup_for(cfg, main.dual, timing)
+    out = run_transport(setup, run_cfg)
+    rows = []
+    for side in SIDES:
+        m = arm_metrics(setup, out, side) if out.completed else {}
+        for key, (bound, relation) in PAPER_CLAIMS.items():
+            value = m.get(key, float("nan"))
+            rows.append(
+                {
+                    "run": label,
+                    "test": test,
+                    "arm": side,
+                    "quantity": key,
+                    "ours": value,
+                    "met": bool(out.completed and _meets(value, bound, relation)),
+                    "status": "ok" if out.completed else "failed",
+                }
+            )
+    return rows
+
+
+def lift_over_trials(setup: TransportSetup, jobs: int = 1) -> pd.DataFrame:
+    """The proposed run lifted on every trial of ``motion.trial_intervals_csv``.
+
+    Returns:
+        One row per trial, arm and claim: run, test, arm, quantity, ours, met, status
+        (empty when the option is not set).
+    """
+    cfg: TransportStageConfig = setup.cfg
+    path = cfg.motion.trial_intervals_csv
+    if path is None:
+        return pd.DataFrame(columns=["run", "test", "arm", "quantity", "ours", "met", "status"])
+    trials = read_trial_intervals(path, cfg.planner.n_steps)
+    run_cfg = next(r for r in cfg.runs if r.name == cfg.proposed_run)
+    rows = map_shared(_lift, (setup, run_cfg), trials, jobs)
+    return pd.DataFrame([r for batch in rows for r in batch])
+
+
+def summarize(table: pd.DataFrame) -> dict[str, dict[str, Any]]:
+    """Per ``arm/quantity``: trials, how many hold, and the range of the values."""
+    out: dict[str, dict[str, Any]] = {}
+    if table.empty:
+        return out
+    for (arm, quantity), g in table.groupby(["arm", "quantity"], sort=False):
+        values = g["ours"].to_numpy(float)
+        out[f"{arm}/{quantity}"] = {
+            "trials": len(g),
+            "holds": int(g["met"].sum()),
+            "min": round(float(np.nanmin(values)), 6) if np.isfinite(values).any() else None,
+            "max": round(float(np.nanmax(values)), 6) if np.isfinite(values).any() else None,
+        }
+    return out
