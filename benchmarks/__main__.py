@@ -11,7 +11,7 @@ from pathlib import Path
 import pandas as pd
 
 from benchmarks import COLUMNS, SECTIONS
-from dualarm_cli.runtime.io import atomic_write_text, markdown_table
+from dualarm_cli.runtime.files import atomic_write_text, markdown_table
 
 #: Every figure is measured on one core: BLAS (and numba) limited to one thread.
 SINGLE_THREAD = {

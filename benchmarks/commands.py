@@ -108,6 +108,6 @@ def readme_rows(table: pd.DataFrame) -> str:
 
 def write_readme(readme: Path, table: pd.DataFrame) -> bool:
     """Rewrites the README's block between the timing markers; False when it has none."""
-    from dualarm_cli.runtime.io import replace_between_markers
+    from dualarm_cli.runtime.files import replace_between_markers
 
     return replace_between_markers(readme, README_BEGIN, README_END, readme_rows(table))

@@ -19,7 +19,7 @@ import pandas as pd
 from benchmarks import COLUMNS
 from dualarm_cli.config.base import load_config
 from dualarm_cli.config.control import ControlStageConfig
-from dualarm_cli.control.blf_kernel import ENV
+from dualarm_cli.runtime.kernel_switch import ENV
 from dualarm_cli.runtime.mujoco_import import mujoco
 from dualarm_cli.sim import build_model
 from dualarm_cli.stages.control.run import Case, build_controller, prepare, run_case

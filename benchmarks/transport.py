@@ -29,7 +29,7 @@ from benchmarks import COLUMNS
 from dualarm_cli import paper
 from dualarm_cli.config.base import load_config
 from dualarm_cli.config.transport import TransportStageConfig
-from dualarm_cli.control.blf_kernel import ENV
+from dualarm_cli.runtime.kernel_switch import ENV
 from dualarm_cli.runtime.mujoco_import import mujoco
 from dualarm_cli.stages.transport.run import prepare
 from dualarm_cli.stages.transport.simulate import run_transport, scene_for

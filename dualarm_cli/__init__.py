@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import importlib
 
-__version__ = "0.1.0"
+from dualarm_cli._version import __version__ as __version__
 
 #: Public name → "module:attribute" it is loaded from.
 _EXPORTS: dict[str, str] = {
@@ -62,7 +62,7 @@ _EXPORTS: dict[str, str] = {
     "OptimizerResult": "dualarm_cli.optimize.result:OptimizerResult",
     "Optimizer": "dualarm_cli.optimize.protocol:Optimizer",
     "SearchResult": "dualarm_cli.optimize.protocol:SearchResult",
-    "call_optimizer": "dualarm_cli.optimize.protocol:call_optimizer",
+    "call_optimizer": "dualarm_cli.plugins.optimizer_call:call_optimizer",
     "GAParams": "dualarm_cli.optimize.params:GAParams",
     "GradientParams": "dualarm_cli.optimize.params:GradientParams",
     "CMAParams": "dualarm_cli.optimize.params:CMAParams",

@@ -26,7 +26,7 @@ def drafting_figures() -> Iterator[None]:
     import matplotlib.pyplot as plt
     from matplotlib.figure import Figure
 
-    from dualarm_cli.runtime import io
+    from dualarm_cli.runtime import files
     from dualarm_cli.runtime.io import RunWriter
 
     def save_figure(self: RunWriter, name: str, fig: Figure) -> None:
@@ -43,6 +43,6 @@ def drafting_figures() -> Iterator[None]:
 
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(RunWriter, "save_figure", save_figure)
-        mp.setattr(io, "save_figure_files", save_figure_files)
+        mp.setattr(files, "save_figure_files", save_figure_files)
         mp.setattr(Figure, "tight_layout", lambda self, *args, **kwargs: None)
         yield

@@ -29,7 +29,7 @@ def test_import_loads_nothing_heavy_and_changes_nothing():
         "new = sorted(set(sys.modules) - mods)\n"
         "print(json.dumps({'new': new, 'env_same': env == dict(os.environ)}))"
     )
-    assert res["new"] == ["dualarm_cli"]
+    assert res["new"] == ["dualarm_cli", "dualarm_cli._version"]  # the version: one constant
     assert res["env_same"]
 
 

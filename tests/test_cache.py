@@ -113,11 +113,7 @@ def test_key_follows_the_code_the_work_imports(tmp_path, monkeypatch):
     (pkg / "optimize" / "ga.py").write_text("from dualarm_cli.optimize import ops\n")
     (pkg / "optimize" / "ops.py").write_text("x = 1\n")
     (pkg / "transport.py").write_text("y = 1\n")
-    monkeypatch.setattr(
-        cache_module,
-        "dualarm_cli",
-        type("M", (), {"__file__": str(pkg / "__init__.py"), "__version__": "0"}),
-    )
+    monkeypatch.setattr(cache_module, "PACKAGE_DIR", pkg)
     monkeypatch.syspath_prepend(str(tmp_path))
     for name in [n for n in sys.modules if n.split(".")[0] == "dualarm_cli"]:
         monkeypatch.delitem(sys.modules, name)

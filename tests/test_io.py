@@ -13,7 +13,8 @@ import pytest
 from dualarm_cli.config import PlanStageConfig
 from dualarm_cli.errors import IKError, SimulationError
 from dualarm_cli.runtime import io as io_module
-from dualarm_cli.runtime.io import atomic_write_text, git_revision, open_run
+from dualarm_cli.runtime.files import atomic_write_text
+from dualarm_cli.runtime.io import git_revision, open_run
 
 
 def test_successful_run_publishes_everything(tmp_path):
@@ -167,7 +168,7 @@ def _pandas_csv(tmp_path, df, float_format="%.10g") -> bytes:
 
 
 def test_write_csv_writes_pandas_bytes_for_float_tables(tmp_path, rng):
-    from dualarm_cli.runtime.io import write_csv
+    from dualarm_cli.runtime.files import write_csv
 
     special = [np.nan, np.inf, -np.inf, -0.0, 0.0, 5e-324, 1e300, 123456789012.0, 0.1 + 0.2]
     for shape, with_special in (((50, 3), False), ((200, 9), True), ((1, 2), True)):
@@ -182,7 +183,7 @@ def test_write_csv_writes_pandas_bytes_for_float_tables(tmp_path, rng):
 
 
 def test_write_csv_matches_pandas_on_edge_tables(tmp_path):
-    from dualarm_cli.runtime.io import write_csv
+    from dualarm_cli.runtime.files import write_csv
 
     frames = [
         pd.DataFrame({"a": [1, 2], "b": [0.5, np.nan]}),  # an int column

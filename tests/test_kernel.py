@@ -17,6 +17,7 @@ import pytest
 
 from dualarm_cli.config.optimize import TrajectoryConfig
 from dualarm_cli.errors import DualarmError
+from dualarm_cli.runtime import kernel_switch
 from dualarm_cli.trajectory import kernel, kernel_api
 from dualarm_cli.trajectory.fitness import make_fitness
 
@@ -106,10 +107,10 @@ def test_bad_intervals_raise(fitness):
 
 def test_environment_selects_the_numpy_reference(fitness, monkeypatch):
     h = np.random.default_rng(3).uniform(0.05, 1.0, (4, 50))
-    monkeypatch.setenv(kernel_api.ENV, "numpy")
+    monkeypatch.setenv(kernel_switch.ENV, "numpy")
     assert kernel_api.parts(fitness, h) is None
     assert np.array_equal(fitness(h), fitness.parts_reference(h).total)
-    monkeypatch.setenv(kernel_api.ENV, "fortran")
+    monkeypatch.setenv(kernel_switch.ENV, "fortran")
     with pytest.raises(DualarmError, match="backends are: numba, numpy"):
         fitness(h)
 

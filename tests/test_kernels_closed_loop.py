@@ -11,9 +11,9 @@ import numpy as np
 import pytest
 
 from dualarm_cli.control import AffineBounds, BLFController, paper_gains, sinusoid_reference
-from dualarm_cli.control.blf_kernel import ENV, use_numba
 from dualarm_cli.control.blf_pd import ADAPTIVE_LAWS
 from dualarm_cli.errors import ModelError
+from dualarm_cli.runtime.kernel_switch import ENV, use_numba
 from dualarm_cli.sim import (
     BlowUpError,
     SimSettings,

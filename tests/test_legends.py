@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from dualarm_cli.report.figures.legends import pin_best
-from dualarm_cli.runtime.io import save_figure_files
+from dualarm_cli.runtime.files import save_figure_files
 
 
 def _figure(corner_data: str, n: int = 3000):

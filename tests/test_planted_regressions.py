@@ -18,8 +18,8 @@ import pytest
 from typer.testing import CliRunner
 
 from dualarm_cli.cli import app
+from dualarm_cli.config.profiles import STEPS, load_profile
 from dualarm_cli.robot.model import MODEL_DIR
-from dualarm_cli.stages.reproduce import STEPS, load_profile
 
 ROOT = Path(__file__).resolve().parents[1]
 REFERENCE = ROOT / "results" / "reference"

@@ -17,7 +17,8 @@ from typer.testing import CliRunner
 from dualarm_cli.cli import app
 from dualarm_cli.config.plan import PlanStageConfig
 from dualarm_cli.errors import SimulationError
-from dualarm_cli.runtime.io import OutputError, open_run, remove_stale
+from dualarm_cli.runtime.io import open_run
+from dualarm_cli.runtime.outdir import OutputError, remove_stale
 
 runner = CliRunner()
 

@@ -13,6 +13,8 @@ import pytest
 
 from dualarm_cli import paper
 from dualarm_cli.config.optimize import OptimizerConfig
+from dualarm_cli.config.profiles import STEPS, load_profile
+from dualarm_cli.config.sweep import load_sweep
 from dualarm_cli.errors import ConfigError, DualarmError
 from dualarm_cli.optimize import operators as op
 from dualarm_cli.optimize.esga import esga, improved
@@ -20,8 +22,7 @@ from dualarm_cli.optimize.newton import newton_pass
 from dualarm_cli.optimize.params import GAParams
 from dualarm_cli.optimize.result import Bounds, CountingFitness
 from dualarm_cli.report import readings as rd
-from dualarm_cli.stages.reproduce import STEPS, _stage_runner, load_profile
-from dualarm_cli.stages.sweep import load_sweep
+from dualarm_cli.stages.reproduce import _stage_runner
 from dualarm_cli.stages.trials import trial_key
 from tests.optimize_support import fitness, make_task, waypoints  # noqa: F401
 

@@ -10,8 +10,8 @@ import yaml
 from typer.testing import CliRunner
 
 from dualarm_cli.cli import app
+from dualarm_cli.config.profiles import STEPS, load_profile
 from dualarm_cli.errors import ConfigError
-from dualarm_cli.stages.reproduce import STEPS, load_profile
 
 ROOT = Path(__file__).resolve().parents[1]
 runner = CliRunner()

@@ -9,9 +9,9 @@ import pytest
 from typer.testing import CliRunner
 
 from dualarm_cli.cli import app
+from dualarm_cli.config.sweep import load_sweep
 from dualarm_cli.config.tolerances import is_timing_column
 from dualarm_cli.errors import ConfigError
-from dualarm_cli.stages.sweep import load_sweep
 
 ROOT = Path(__file__).resolve().parents[1]
 runner = CliRunner()

@@ -16,7 +16,7 @@ from typer.testing import CliRunner
 
 from dualarm_cli import paper
 from dualarm_cli.cli import app
-from dualarm_cli.stages.reproduce import load_profile
+from dualarm_cli.config.profiles import load_profile
 
 ROOT = Path(__file__).resolve().parents[1]
 EXPERIMENT = ROOT / "experiments/transport_fastest.yaml"

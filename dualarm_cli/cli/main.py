@@ -15,66 +15,24 @@ from typing import Annotated
 import typer
 
 from dualarm_cli.cli import compare as cli_compare
+from dualarm_cli.cli import config as cli_config
 from dualarm_cli.cli.guard import State, out_console, run_guarded
-from dualarm_cli.errors import DualarmError
+from dualarm_cli.cli.options import (
+    AllowReferenceOpt,
+    ConfigOpt,
+    JobsOpt,
+    NoCacheOpt,
+    OutOpt,
+    QuietOpt,
+    SchedulerOpt,
+    SetOpt,
+)
 
 app = typer.Typer(
     add_completion=False,
     no_args_is_help=True,
     help="Reproduce dual-arm coordinated transport (plan, optimize, control, transport).",
 )
-
-ConfigOpt = Annotated[
-    Path | None,
-    typer.Option(
-        "--config",
-        "-c",
-        help="Experiment YAML (default: the stage's file of the package's experiments/, "
-        "see `dualarm config show STAGE`).",
-    ),
-]
-SetOpt = Annotated[
-    list[str] | None,
-    typer.Option("--set", help="Override any config key: dotted.key=value (repeatable)."),
-]
-OutOpt = Annotated[
-    Path | None,
-    typer.Option(
-        "--out",
-        help="The folder this run writes, exactly (default: results/<stage>; optimize: "
-        "results/optimize/<experiment.name>, e.g. results/optimize/table1).",
-        show_default=False,
-    ),
-]
-AllowReferenceOpt = Annotated[
-    bool,
-    typer.Option(
-        "--allow-reference",
-        help="Also write inside a reference folder (a folder named reference holding "
-        "tolerances.yaml, e.g. results/reference), which is refused otherwise (default: off).",
-    ),
-]
-QuietOpt = Annotated[
-    bool, typer.Option("--quiet", "-q", help="No progress bars or summary (default: off).")
-]
-JobsOpt = Annotated[
-    int | None,
-    typer.Option(help="Sets experiment.jobs (default: the config's): local worker processes."),
-]
-SchedulerOpt = Annotated[
-    str | None,
-    typer.Option(
-        help="Dask scheduler address tcp://HOST:PORT (instead of local --jobs; default: none)."
-    ),
-]
-NoCacheOpt = Annotated[
-    bool,
-    typer.Option(
-        "--no-cache",
-        help="Neither reuse nor store finished trials/runs (default: cache in "
-        "$DUALARM_CACHE or results/.cache).",
-    ),
-]
 
 
 @app.callback()
@@ -357,57 +315,7 @@ def report(
     run_guarded(_run, quiet)
 
 
-config_app = typer.Typer(
-    add_completion=False, no_args_is_help=True, help="Show or copy the default configs."
-)
-app.add_typer(config_app, name="config")
-StageArg = Annotated[
-    str,
-    typer.Argument(help="plan | optimize | table1 | table2 | control | transport | sweep"),
-]
-
-
-@config_app.command("show")
-def config_show(stage: StageArg, set_: SetOpt = None, config: ConfigOpt = None) -> None:
-    """Prints the fully resolved config of a stage (its default experiment, or --config)."""
-
-    def _run() -> None:
-        from dualarm_cli.config.base import dump_resolved, load_config
-        from dualarm_cli.config.resources import STAGES, default_config
-
-        if config is None:
-            cfg = default_config(stage, set_ or [])
-        else:
-            import importlib
-
-            if stage not in STAGES:
-                raise DualarmError(f"unknown stage {stage!r}; stages are: {', '.join(STAGES)}")
-            module, _, name = STAGES[stage][1].partition(":")
-            model = getattr(importlib.import_module(module), name)
-            cfg = load_config(model, config, set_ or [])
-        out_console.print(dump_resolved(cfg), markup=False, highlight=False, end="")
-
-    run_guarded(_run, True)
-
-
-@config_app.command("init")
-def config_init(
-    dest: Annotated[Path, typer.Argument(help="Folder to write configs/ and experiments/ into.")],
-) -> None:
-    """Writes the default configs/ and experiments/ YAML files into DEST for editing."""
-
-    def _run() -> None:
-        from dualarm_cli.config.resources import write_defaults
-
-        written = write_defaults(dest)
-        out_console.print(
-            f"wrote {len(written)} files into {dest} (configs/, experiments/); run e.g. "
-            f"dualarm plan --config {dest / 'experiments' / 'plan.yaml'}",
-            markup=False,
-            highlight=False,
-        )
-
-    run_guarded(_run, True)
+app.add_typer(cli_config.config_app, name="config")
 
 
 def main() -> None:  # pragma: no cover - console entry for python -m

@@ -311,8 +311,3 @@ def load_config(model: type[M], path: str | Path, overrides: Sequence[str] = ())
     path = Path(path)
     data, sources = compose(path, overrides)
     return validate(model, data, sources, overrides)
-
-
-def dump_resolved(cfg: BaseModel) -> str:
-    """The fully resolved config as YAML (tuples written as lists)."""
-    return yaml.safe_dump(cfg.model_dump(mode="json"), sort_keys=False)

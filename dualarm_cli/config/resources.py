@@ -62,7 +62,7 @@ def default_config(stage: str, overrides: tuple[str, ...] | list[str] = ()) -> A
     module, _, name = STAGES[stage][1].partition(":")
     model = getattr(importlib.import_module(module), name)
     if stage == "sweep":
-        from dualarm_cli.stages.sweep import load_sweep
+        from dualarm_cli.config.sweep import load_sweep
 
         return load_sweep(path, list(overrides))[0]
     return load_config(model, path, list(overrides))

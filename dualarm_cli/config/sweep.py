@@ -30,13 +30,17 @@ allows is a one-line :class:`~dualarm_cli.errors.ConfigError` naming the axis.
 
 from __future__ import annotations
 
+import copy
+import itertools
 import math
-from typing import Any, Literal
+from pathlib import Path
+from typing import Any, Literal, NamedTuple
 
 from pydantic import BaseModel, Field, field_validator, model_validator
 
-from dualarm_cli.config.base import CrossFieldError, StrictModel
+from dualarm_cli.config.base import CrossFieldError, StrictModel, compose, validate
 from dualarm_cli.config.optimize import OptimizeStageConfig
+from dualarm_cli.errors import ConfigError
 
 NOT_SWEEPABLE = ("experiment", "references")
 MAX_POINTS = 10_000
@@ -181,3 +185,72 @@ class SweepStageConfig(OptimizeStageConfig):
     """Everything ``dualarm sweep`` reads: the base optimize experiment and the grid."""
 
     sweep: SweepConfig
+
+
+class GridPoint(NamedTuple):
+    """One point of the grid: its index, the axis values set, the validated config."""
+
+    index: int
+    values: dict[str, Any]
+    config: OptimizeStageConfig
+
+
+def _set(data: dict[str, Any], dotted: str, value: Any) -> None:
+    keys = dotted.split(".")
+    node = data
+    for k in keys[:-1]:
+        if not isinstance(node.get(k), dict):
+            node[k] = {}
+        node = node[k]
+    node[keys[-1]] = copy.deepcopy(value)
+
+
+def load_sweep(path: Path, overrides: list[str]) -> tuple[SweepStageConfig, list[GridPoint]]:
+    """Reads and validates the sweep file and every point of its grid.
+
+    Raises:
+        ConfigError: A bad base config, axis, or axis value (naming ``sweep.axes.<key>``).
+    """
+    data, sources = compose(Path(path), overrides)
+    cfg = validate(SweepStageConfig, data, sources, overrides)
+    base = {k: v for k, v in data.items() if k != "sweep"}
+    axes = cfg.sweep.axes
+    cases = cfg.sweep.selected_cases
+    source = sources.get("sweep", str(path))
+    points = []
+    grid = itertools.product(cases.items() or [None], itertools.product(*axes.values()))
+    for index, (case, combo) in enumerate(grid):
+        values = dict(zip(axes, combo, strict=True))
+        point = copy.deepcopy(base)
+        for key, value in (case[1] if case else {}).items():
+            _set(point, key, value)
+        for key, value in values.items():
+            _set(point, key, value)
+        try:
+            point_cfg = validate(OptimizeStageConfig, point, sources, overrides)
+        except ConfigError as exc:
+            raise _point_error(exc, source, values, case) from None
+        if case:
+            values = {"case": case[0], **values}
+        points.append(GridPoint(index, values, point_cfg))
+    return cfg, points
+
+
+def _point_error(exc: ConfigError, source: str, values: dict, case) -> ConfigError:
+    """The point's error, naming the axis (or the case key) whose value it is about."""
+
+    def about(key: str) -> bool:
+        return exc.field == key or exc.field.startswith(key + ".")
+
+    axis = next((k for k in values if about(k)), None)
+    if axis is not None:
+        return ConfigError(source, f"sweep.axes.{axis}", f"value {values[axis]!r}: {exc.message}")
+    if case:
+        key = next((k for k in case[1] if about(k)), None)
+        if key is not None:
+            return ConfigError(
+                source,
+                f"sweep.cases.{case[0]}.{key}",
+                f"value {case[1][key]!r}: {exc.message}",
+            )
+    return exc

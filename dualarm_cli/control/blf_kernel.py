@@ -11,21 +11,16 @@ from the NumPy path by rounding only (tested to 1e-12 relative).
 Numba is imported here and nowhere else in :mod:`dualarm_cli.control`, by :func:`compiled`
 on the first run that uses the kernel; the machine code is cached on disk beside this file
 (``cache=True``), or compiled in memory where that folder is not writable.
-``DUALARM_KERNEL=numpy`` selects the NumPy reference instead (as for the eq (9) fitness).
+``DUALARM_KERNEL=numpy`` (:mod:`dualarm_cli.runtime.kernel_switch`) selects the NumPy
+reference instead (as for the eq (9) fitness).
 """
 
 from __future__ import annotations
 
-import os
 import warnings
 from functools import cache
 
 import numpy as np
-
-from dualarm_cli.errors import ModelError
-
-#: Environment variable choosing the backend: ``numba`` (default) or ``numpy``.
-ENV = "DUALARM_KERNEL"
 
 #: Codes of the adaptive laws in :data:`CONSTANT_ROWS` order (``BLFGains.adaptive_law``).
 LAW_CODES = {"sigma": 0, "integral": 1, "pd_terms": 2, "none": 3}
@@ -34,18 +29,6 @@ LAW_CODES = {"sigma": 0, "integral": 1, "pd_terms": 2, "none": 3}
 CONSTANT_ROWS = ("k2", "neg_kf", "k3", "k4", "k3_dt", "k4_dt", "decay", "barrier_gain")
 #: Rows of the time table, (n, len, dof): θd, θ̇d, k1 + s, k_a, k_b.
 TIME_ROWS = ("q_d", "dq_d", "c", "ka", "kb")
-
-
-def use_numba() -> bool:
-    """Whether :data:`ENV` asks for the compiled kernel (the default).
-
-    Raises:
-        ModelError: The variable names neither ``numba`` nor ``numpy``.
-    """
-    name = os.environ.get(ENV, "numba").strip().lower() or "numba"
-    if name not in ("numba", "numpy"):
-        raise ModelError(f"{ENV}={name!r} is not a kernel backend; backends are: numba, numpy")
-    return name == "numba"
 
 
 def blf_step(k, q, dq, table, consts, state, gravity, p, law, xi_max):  # pragma: no cover

@@ -30,6 +30,7 @@ from dualarm_cli.control.base import check_reference
 from dualarm_cli.control.reference import ErrorBounds, JointReference
 from dualarm_cli.errors import ModelError
 from dualarm_cli.robot.model import NQ, Arm
+from dualarm_cli.runtime.kernel_switch import use_numba
 
 ADAPTIVE_LAWS = ("sigma", "integral", "pd_terms", "none")
 
@@ -222,7 +223,7 @@ class BLFController:
         self._q_d, self._dq_d = reference.q, reference.dq
         self._ka, self._kb = bounds.ka, bounds.kb
         self._c = g.k1 + barrier_rate(bounds.ka, bounds.kb, bounds.dka, bounds.dkb, g.beta)
-        self._kernel = blf_kernel.compiled() if blf_kernel.use_numba() else None
+        self._kernel = blf_kernel.compiled() if use_numba() else None
         # τ and v̂ share one (2, dof) buffer: the compiled step takes few arguments, each
         # array argument costing a fraction of a microsecond to unbox
         self._state = np.zeros((2, n))

@@ -20,7 +20,7 @@ from dualarm_cli import paper
 from dualarm_cli.errors import DualarmError
 from dualarm_cli.report.provenance import provenance
 from dualarm_cli.report.verdicts import PARTLY, WITHIN, Verdict, markdown, verdicts
-from dualarm_cli.runtime.io import atomic_write_text, markdown_table, replace_between_markers
+from dualarm_cli.runtime.files import atomic_write_text, markdown_table, replace_between_markers
 
 #: The verdict rows of REPORT.md as a table, beside it.
 VERDICTS_CSV = "verdicts.csv"

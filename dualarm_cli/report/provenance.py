@@ -43,9 +43,9 @@ def _flat(d: Any, prefix: str = "") -> dict[str, Any]:
 def full_profile_config(step: str, root: Path) -> dict[str, Any] | None:
     """The resolved config ``make reproduce`` runs for ``step`` (results under ``root``)."""
     from dualarm_cli.config.base import load_config
+    from dualarm_cli.config.profiles import STEPS, load_profile
     from dualarm_cli.config.resources import STAGES, experiments_dir
     from dualarm_cli.errors import DualarmError
-    from dualarm_cli.stages.reproduce import STEPS, load_profile
 
     step_of = {s.name: s for s in STEPS}
     if step not in step_of:

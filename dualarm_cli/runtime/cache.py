@@ -42,7 +42,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-import dualarm_cli
+from dualarm_cli._version import __version__
 from dualarm_cli.runtime import datafile
 
 log = logging.getLogger(__name__)
@@ -51,6 +51,8 @@ CACHE_ENV = "DUALARM_CACHE"
 DEFAULT_DIR = Path("results/.cache")
 OFF_VALUES = frozenset({"off", "none", "no", "false", "0", "disable", "disabled"})
 PACKAGE = "dualarm_cli"
+#: The package folder (``dualarm_cli/``), whose sources and model files enter the key.
+PACKAGE_DIR = Path(__file__).resolve().parents[1]
 SUFFIX = ".npz"
 
 
@@ -113,7 +115,7 @@ def module_files(modules: tuple[str, ...]) -> list[Path]:
     Args:
         modules: Dotted module names, e.g. ``("dualarm_cli.stages.trials",)``.
     """
-    root = Path(dualarm_cli.__file__).resolve().parent
+    root = PACKAGE_DIR
     files: set[Path] = set(root.rglob("*.xml"))
     seen: set[str] = set()
     todo = list(modules)
@@ -201,7 +203,7 @@ def make_key(stage: str, task: Any, seed: Any, code: tuple[str, ...] = (PACKAGE,
         "stage": stage,
         "task": task,
         "seed": seed,
-        "version": dualarm_cli.__version__,
+        "version": __version__,
         "source": code_fingerprint(tuple(code)),
     }
     return CacheKey(stage, hashlib.sha256(canonical_json(payload).encode()).hexdigest())

@@ -1,8 +1,8 @@
 """How outputs are written: Markdown and CSV tables, PNG and PDF figures, whole files.
 
-Re-exported by :mod:`dualarm_cli.runtime.io`, whose
-:class:`~dualarm_cli.runtime.io.RunWriter` calls these by that module's names (a test may
-replace ``dualarm_cli.runtime.io.save_figure_files``).
+:class:`~dualarm_cli.runtime.io.RunWriter` writes a run folder's files with these; a worker
+process that draws a figure calls :func:`save_figure_files` through this module (a test may
+replace ``dualarm_cli.runtime.files.save_figure_files``).
 """
 
 from __future__ import annotations
@@ -13,6 +13,8 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+import yaml
+from pydantic import BaseModel
 
 
 def markdown_table(df: pd.DataFrame, floatfmt: str = ".6g") -> str:
@@ -79,3 +81,8 @@ def atomic_write_text(path: Path, text: str) -> None:
     tmp = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     tmp.write_text(text)
     os.replace(tmp, path)
+
+
+def dump_resolved(cfg: BaseModel) -> str:
+    """The fully resolved config as YAML (tuples written as lists)."""
+    return yaml.safe_dump(cfg.model_dump(mode="json"), sort_keys=False)

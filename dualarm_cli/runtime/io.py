@@ -46,20 +46,17 @@ from typing import Any
 import pandas as pd
 from pydantic import BaseModel
 
-from dualarm_cli.config.base import dump_resolved
 from dualarm_cli.errors import SimulationError
 from dualarm_cli.runtime.environment import machine_facts
-from dualarm_cli.runtime.files import (  # noqa: F401 (part of this module's interface)
+from dualarm_cli.runtime.files import (
     CSV_FLOAT_FORMAT,
-    atomic_write_text,
+    dump_resolved,
     markdown_table,
-    replace_between_markers,
     save_figure_files,
     write_csv,
 )
-from dualarm_cli.runtime.outdir import (  # noqa: F401 (part of this module's interface)
+from dualarm_cli.runtime.outdir import (
     FAILED_SUFFIX,
-    OutputError,
     check_output_dir,
     remove_stale,
     swap_into_place,

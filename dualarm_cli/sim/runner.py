@@ -22,9 +22,9 @@ from typing import NamedTuple
 import numpy as np
 
 from dualarm_cli.control.base import JointController
-from dualarm_cli.control.blf_kernel import use_numba
 from dualarm_cli.control.reference import ErrorBounds, JointReference
 from dualarm_cli.errors import ModelError, SimulationError
+from dualarm_cli.runtime.kernel_switch import use_numba
 from dualarm_cli.runtime.mujoco_import import mujoco
 from dualarm_cli.sim import step_kernel
 from dualarm_cli.sim.loop import BAD_STATE, CheckFailedError, Slot, loop_compiled, loop_numpy

@@ -9,7 +9,7 @@ only copy, compare and clip, so the logs are bit-identical to the NumPy path's.
 
 Numba is imported here and nowhere else in :mod:`dualarm_cli.sim`, by :func:`compiled`,
 on the first run (machine code cached on disk beside this file). ``DUALARM_KERNEL=numpy``
-(:func:`dualarm_cli.control.blf_kernel.use_numba`) selects the NumPy path instead.
+(:func:`dualarm_cli.runtime.kernel_switch.use_numba`) selects the NumPy path instead.
 """
 
 from __future__ import annotations

@@ -15,80 +15,15 @@ import logging
 import time
 from collections.abc import Callable
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any
 
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-from dualarm_cli.config.base import read_yaml
+from dualarm_cli.config.profiles import STEPS, load_profile
 from dualarm_cli.errors import ConfigError
 from dualarm_cli.runtime.io import invocation
 
 log = logging.getLogger(__name__)
-
-
-class Step(NamedTuple):
-    """One step of the pipeline: its name, stage, experiment file and output folder."""
-
-    name: str
-    stage: str
-    experiment: str
-    out: str
-
-
-STEPS = (
-    Step("plan", "plan", "plan.yaml", "plan"),
-    Step("table1", "optimize", "table1.yaml", "optimize/table1"),
-    Step("table2", "optimize", "table2.yaml", "optimize/table2"),
-    # the improved algorithm's readings of §3.2-3.3 against Tables 1-2 (issue 14)
-    Step("readings", "sweep", "readings.yaml", "readings"),
-    Step("control", "control", "control.yaml", "control"),
-    Step("transport", "transport", "transport.yaml", "transport"),
-    # the gradient optimizer's motion (t_f 3.7 s) lifted within the paper's bounds (issue 12)
-    Step("fastest", "transport", "transport_fastest.yaml", "transport_fastest"),
-)
-
-
-def load_profile(path: Path, profile: str, results: Path) -> dict[str, list[str]]:
-    """The ``--set`` overrides of each step for ``profile``, ``{results}`` filled in.
-
-    ``{reference}`` is the committed CI reference (``results/reference`` of the checkout):
-    the CI profile's simulation stages read their intervals from it, so that their tables
-    do not inherit the forks of this run's GA trials.
-    """
-    doc = read_yaml(path)
-    if profile not in doc:
-        raise ConfigError(path, profile, f"unknown profile; profiles are: {', '.join(doc)}")
-    body = doc[profile] or {}
-    if not isinstance(body, dict):
-        raise ConfigError(path, profile, "must map step names to lists of overrides")
-    names = [s.name for s in STEPS]
-    out: dict[str, list[str]] = {}
-    for step, items in body.items():
-        if step not in names:
-            raise ConfigError(
-                path, f"{profile}.{step}", f"unknown step; steps are: {', '.join(names)}"
-            )
-        if not isinstance(items, list) or not all(isinstance(i, str) for i in items):
-            raise ConfigError(path, f"{profile}.{step}", "must be a list of 'dotted.key=value'")
-        if any("{reference}" in i for i in items) and not reference_dir().is_dir():
-            raise ConfigError(
-                path,
-                f"{profile}.{step}",
-                f"reads the CI reference {reference_dir()}, which this installation does "
-                "not have; run it from a checkout of the project",
-            )
-        out[step] = [
-            i.replace("{results}", str(results)).replace("{reference}", str(reference_dir()))
-            for i in items
-        ]
-    return out
-
-
-def reference_dir() -> Path:
-    """The committed CI reference tables, ``results/reference`` beside the package."""
-    from dualarm_cli.config.resources import PACKAGE_DIR
-
-    return PACKAGE_DIR.parent / "results" / "reference"
 
 
 def _stage_runner(stage: str) -> Callable[..., dict]:
@@ -145,7 +80,7 @@ def _reproduce(
         raise ConfigError(
             "--only", "", f"unknown step {unknown[0]!r}; steps are: {', '.join(names)}"
         )
-    from dualarm_cli.runtime.io import check_output_dir
+    from dualarm_cli.runtime.outdir import check_output_dir
 
     results = check_output_dir(results, "--results", container=True)
     steps = [s for s in STEPS if not only or s.name in only]

@@ -14,22 +14,17 @@ With ``sweep.cases`` the grid is cases × axes and the table has a ``case`` colu
 
 from __future__ import annotations
 
-import copy
-import itertools
 import json
 import logging
 import time
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any
 
 import numpy as np
 import pandas as pd
 
-from dualarm_cli.config.base import compose, validate
-from dualarm_cli.config.optimize import OptimizeStageConfig
 from dualarm_cli.config.plan import PlanStageConfig
-from dualarm_cli.config.sweep import SweepStageConfig
-from dualarm_cli.errors import ConfigError
+from dualarm_cli.config.sweep import GridPoint, load_sweep
 from dualarm_cli.runtime.cache import ResultCache, canonical_json
 from dualarm_cli.runtime.io import open_run
 from dualarm_cli.runtime.progress import progress_bar
@@ -37,75 +32,6 @@ from dualarm_cli.stages.optimize.run import build_tasks, trials_table
 from dualarm_cli.stages.trials import TrialOutcome, TrialTask, run_trials
 
 log = logging.getLogger(__name__)
-
-
-class GridPoint(NamedTuple):
-    """One point of the grid: its index, the axis values set, the validated config."""
-
-    index: int
-    values: dict[str, Any]
-    config: OptimizeStageConfig
-
-
-def _set(data: dict[str, Any], dotted: str, value: Any) -> None:
-    keys = dotted.split(".")
-    node = data
-    for k in keys[:-1]:
-        if not isinstance(node.get(k), dict):
-            node[k] = {}
-        node = node[k]
-    node[keys[-1]] = copy.deepcopy(value)
-
-
-def load_sweep(path: Path, overrides: list[str]) -> tuple[SweepStageConfig, list[GridPoint]]:
-    """Reads and validates the sweep file and every point of its grid.
-
-    Raises:
-        ConfigError: A bad base config, axis, or axis value (naming ``sweep.axes.<key>``).
-    """
-    data, sources = compose(Path(path), overrides)
-    cfg = validate(SweepStageConfig, data, sources, overrides)
-    base = {k: v for k, v in data.items() if k != "sweep"}
-    axes = cfg.sweep.axes
-    cases = cfg.sweep.selected_cases
-    source = sources.get("sweep", str(path))
-    points = []
-    grid = itertools.product(cases.items() or [None], itertools.product(*axes.values()))
-    for index, (case, combo) in enumerate(grid):
-        values = dict(zip(axes, combo, strict=True))
-        point = copy.deepcopy(base)
-        for key, value in (case[1] if case else {}).items():
-            _set(point, key, value)
-        for key, value in values.items():
-            _set(point, key, value)
-        try:
-            point_cfg = validate(OptimizeStageConfig, point, sources, overrides)
-        except ConfigError as exc:
-            raise _point_error(exc, source, values, case) from None
-        if case:
-            values = {"case": case[0], **values}
-        points.append(GridPoint(index, values, point_cfg))
-    return cfg, points
-
-
-def _point_error(exc: ConfigError, source: str, values: dict, case) -> ConfigError:
-    """The point's error, naming the axis (or the case key) whose value it is about."""
-
-    def about(key: str) -> bool:
-        return exc.field == key or exc.field.startswith(key + ".")
-
-    axis = next((k for k in values if about(k)), None)
-    if axis is not None:
-        return ConfigError(source, f"sweep.axes.{axis}", f"value {values[axis]!r}: {exc.message}")
-    if case:
-        key = next((k for k in case[1] if about(k)), None)
-        if key is not None:
-            return ConfigError(
-                source,
-                f"sweep.cases.{case[0]}.{key}",
-                f"value {case[1][key]!r}: {exc.message}",
-            )
-    return exc
 
 
 def sweep_tasks(points: list[GridPoint]) -> tuple[list[TrialTask], list[int]]:

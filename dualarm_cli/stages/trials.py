@@ -33,9 +33,9 @@ import numpy as np
 from dualarm_cli import paper
 from dualarm_cli.errors import DualarmError
 from dualarm_cli.optimize.feasible import FeasibleResult, make_feasible
-from dualarm_cli.optimize.protocol import call_optimizer
 from dualarm_cli.optimize.result import Bounds, OptimizerResult
 from dualarm_cli.plugins import registry
+from dualarm_cli.plugins.optimizer_call import call_optimizer
 from dualarm_cli.runtime.cache import CacheKey, ResultCache, make_key
 from dualarm_cli.runtime.parallel import (
     InlineExecutor,

@@ -9,30 +9,14 @@ module imports neither numba nor anything that does until the first evaluation.
 
 from __future__ import annotations
 
-import os
 from typing import NamedTuple
 
 import numpy as np
 
 from dualarm_cli.errors import DualarmError
+from dualarm_cli.runtime.kernel_switch import use_numba
 from dualarm_cli.trajectory import kernel
 from dualarm_cli.trajectory.bspline import GAUSS_WEIGHTS, K1
-
-#: Environment variable choosing the fitness backend: ``numba`` (default) or ``numpy``.
-ENV = "DUALARM_KERNEL"
-BACKENDS = ("numba", "numpy")
-
-
-def requested_backend() -> str:
-    """The backend named by :data:`ENV` (default ``numba``).
-
-    Raises:
-        DualarmError: if the variable names no backend.
-    """
-    name = os.environ.get(ENV, "numba").strip().lower() or "numba"
-    if name not in BACKENDS:
-        raise DualarmError(f"{ENV}={name!r} is not a fitness backend; backends are: numba, numpy")
-    return name
 
 
 def sum_program(n: int) -> np.ndarray:
@@ -99,7 +83,7 @@ def parts(fit, intervals: np.ndarray) -> np.ndarray | None:
         DualarmError: on a wrong shape, an interval that is not a finite number > 0, or
             a knot system that is not positive definite.
     """
-    if requested_backend() != "numba":
+    if not use_numba():
         return None
     compiled = kernel.compiled()
     if compiled is None:
@@ -128,7 +112,7 @@ def value_and_gradient(fit, intervals: np.ndarray):
         fit: A :class:`~dualarm_cli.trajectory.fitness.TrajectoryFitness`.
         intervals: (B, n) or (n,) [s].
     """
-    if requested_backend() != "numba":
+    if not use_numba():
         return None
     compiled = kernel.compiled_gradient()
     if compiled is None:

@@ -8,12 +8,10 @@ where it is drawn does not change a byte of it.
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from typing import Any, NamedTuple
-
 from dualarm_cli.control.metrics import errors
-from dualarm_cli.runtime import io
-from dualarm_cli.runtime.io import TIMING_KEYS, markdown_table
+from dualarm_cli.report.figures.drawing import FigureTask, draw_figure
+from dualarm_cli.runtime.files import markdown_table
+from dualarm_cli.runtime.io import TIMING_KEYS
 from dualarm_cli.runtime.pool import result, shared_pool
 from dualarm_cli.stages.control import tables
 from dualarm_cli.stages.control.types import ControlResult
@@ -21,22 +19,6 @@ from dualarm_cli.stages.outcome import label_stopped
 
 #: Columns of a stopped run that hold values measured only up to the stop (issue 12 item 4).
 UNTIL_STOP = ("max_abs_e1_rad", "rms_e1_rad", "max_abs_e2_rad_s", "min_barrier_margin_rad")
-
-
-class FigureTask(NamedTuple):
-    """One figure to draw: its file name, the function that builds it and its arguments."""
-
-    name: str
-    build: Callable[..., Any]
-    args: tuple
-
-
-def draw_figure(_shared: Any, item: tuple[FigureTask, tuple]) -> None:
-    """Builds one figure and saves it to its ``(png, pdf)`` paths (runs in a worker;
-    :func:`dualarm_cli.runtime.io.save_figure_files` is looked up at the call, so that a test
-    can replace it)."""
-    task, paths = item
-    io.save_figure_files(task.build(*task.args), *paths)
 
 
 def _write_labelled(run_dir, name: str, df) -> None:

@@ -285,9 +285,9 @@ def _one_figure_7(t, left, right, vmax, amax, letter):
 
 def write_outputs(run, res: OptimizeResult) -> None:
     """Tables, Figures 5/6 and 7(a)–(c), the best intervals and the summary."""
+    from dualarm_cli.report.figures.drawing import FigureTask, draw_figure
     from dualarm_cli.report.figures.optimize import figure_fitness
     from dualarm_cli.runtime.pool import default_jobs, map_shared
-    from dualarm_cli.stages.control.outputs import FigureTask, draw_figure
 
     cfg, table, best, motion = res.cfg, res.table, res.best, res.motion
     ga = [o for o in res.outcomes if o.label not in REFERENCES.values()]
@@ -363,7 +363,7 @@ def run_from_cli(
     ``experiment.jobs`` local processes; ``cache=False`` neither reuses nor stores
     finished trials (:mod:`dualarm_cli.runtime.cache`).
     """
-    from dualarm_cli.runtime.io import check_output_dir
+    from dualarm_cli.runtime.outdir import check_output_dir
 
     extra = _cli_overrides(algorithm, scheme, trials, seed, jobs)
     cfg = load_config(OptimizeStageConfig, config_path, [*overrides, *extra])

@@ -17,9 +17,9 @@ import numpy as np
 
 from dualarm_cli.config.transport import TransportStageConfig
 from dualarm_cli.errors import RenderUnavailableError
-from dualarm_cli.runtime import io
+from dualarm_cli.report.figures.drawing import FigureTask, draw_figure
+from dualarm_cli.runtime import files
 from dualarm_cli.runtime.pool import result, shared_pool
-from dualarm_cli.stages.control.outputs import FigureTask, draw_figure
 from dualarm_cli.stages.transport import tables
 from dualarm_cli.stages.transport.simulate import scene_for
 from dualarm_cli.stages.transport.trials import summarize as summarize_trials
@@ -136,7 +136,7 @@ def _finish_rendering(run_dir, res: TransportResult, batches: list, strip_t: lis
     if isinstance(strip, str):
         return strip
     run = res.outcomes[cfg.render_run].run
-    io.save_figure_files(
+    files.save_figure_files(
         figure_9(strip, strip_t, run.label or run.name), *run_dir.figure_paths("figure_9")
     )
     failed = [b for b in gif if isinstance(b, str)]

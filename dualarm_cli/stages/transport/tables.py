@@ -16,7 +16,7 @@ import pandas as pd
 from dualarm_cli import paper
 from dualarm_cli.control.reference import barrier_margin
 from dualarm_cli.robot.model import NQ
-from dualarm_cli.runtime.io import markdown_table
+from dualarm_cli.runtime.files import markdown_table
 from dualarm_cli.sim.dual_scene import SIDES
 from dualarm_cli.stages.outcome import label_stopped, outcome
 from dualarm_cli.stages.transport.types import RunOutcome, TransportSetup
