@@ -43,10 +43,10 @@ compare: $(STAMP)
 # stages read the reference's own intervals (docs/runs.md). Review with git diff after.
 reference: $(STAMP)
 	DUALARM_CACHE=off $(BIN)/dualarm reproduce --profile ci --results results/ci --quiet
-	$(BIN)/python -m dualarm_cli.reference results/ci results/reference
+	$(BIN)/python -m dualarm_cli.compare.reference results/ci results/reference
 	DUALARM_CACHE=off $(BIN)/dualarm reproduce --profile ci --results results/ci --quiet \
 	  --only transport --only fastest
-	$(BIN)/python -m dualarm_cli.reference results/ci results/reference
+	$(BIN)/python -m dualarm_cli.compare.reference results/ci results/reference
 
 # The CI profile again on emulated machines: this machine with other CPU code paths
 # (docs/runs.md). Each run is compared with the reference by the kind of its values; the
@@ -74,16 +74,19 @@ emulate: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest -q -n $(TEST_JOBS) --dist loadgroup
 
+# The layers contract (tests/test_layers.py) runs here too: an import up a layer or a cycle
+# between the package's units fails lint.
 lint: $(STAMP)
-	$(BIN)/ruff check dualarm_cli tests
-	$(BIN)/ruff format --check dualarm_cli tests
+	$(BIN)/ruff check dualarm_cli tests benchmarks examples
+	$(BIN)/ruff format --check dualarm_cli tests benchmarks examples
+	$(BIN)/python -m pytest -q -p no:cacheprovider tests/test_layers.py
 
 format: $(STAMP)
-	$(BIN)/ruff format dualarm_cli tests
-	$(BIN)/ruff check --fix dualarm_cli tests
+	$(BIN)/ruff format dualarm_cli tests benchmarks examples
+	$(BIN)/ruff check --fix dualarm_cli tests benchmarks examples
 
 bench: $(STAMP)
-	$(BIN)/python -m dualarm_cli.bench --out results/bench --readme README.md
+	$(BIN)/python -m benchmarks --out results/bench --readme README.md
 
 clean:
 	rm -rf $(VENV) .pytest_cache

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import importlib
 
-__version__ = "0.1.0"
+from dualarm_cli._version import __version__ as __version__
 
 #: Public name → "module:attribute" it is loaded from.
 _EXPORTS: dict[str, str] = {
@@ -20,28 +20,28 @@ _EXPORTS: dict[str, str] = {
     "ConfigError": "dualarm_cli.errors:ConfigError",
     "PluginError": "dualarm_cli.errors:PluginError",
     "SimulationError": "dualarm_cli.errors:SimulationError",
-    "register_optimizer": "dualarm_cli.registry:register_optimizer",
-    "register_controller": "dualarm_cli.registry:register_controller",
-    "get_optimizer": "dualarm_cli.registry:get_optimizer",
-    "get_controller": "dualarm_cli.registry:get_controller",
-    "optimizer_names": "dualarm_cli.registry:optimizer_names",
-    "controller_names": "dualarm_cli.registry:controller_names",
+    "register_optimizer": "dualarm_cli.plugins.registry:register_optimizer",
+    "register_controller": "dualarm_cli.plugins.registry:register_controller",
+    "get_optimizer": "dualarm_cli.plugins.registry:get_optimizer",
+    "get_controller": "dualarm_cli.plugins.registry:get_controller",
+    "optimizer_names": "dualarm_cli.plugins.registry:optimizer_names",
+    "controller_names": "dualarm_cli.plugins.registry:controller_names",
     # configs (the validated front door) and the stages
     "load_config": "dualarm_cli.config.base:load_config",
-    "default_config": "dualarm_cli.resources:default_config",
+    "default_config": "dualarm_cli.config.resources:default_config",
     "PlanStageConfig": "dualarm_cli.config.plan:PlanStageConfig",
     "OptimizeStageConfig": "dualarm_cli.config.optimize:OptimizeStageConfig",
     "ControlStageConfig": "dualarm_cli.config.control:ControlStageConfig",
     "TransportStageConfig": "dualarm_cli.config.transport:TransportStageConfig",
-    "compute_plan": "dualarm_cli.pipeline.plan:compute_plan",
-    "PlanResult": "dualarm_cli.pipeline.plan:PlanResult",
-    "compute_optimize": "dualarm_cli.pipeline.optimize:compute_optimize",
-    "OptimizeResult": "dualarm_cli.pipeline.optimize:OptimizeResult",
-    "run_trials": "dualarm_cli.pipeline.trials:run_trials",
-    "TrialTask": "dualarm_cli.pipeline.trials:TrialTask",
-    "TrialOutcome": "dualarm_cli.pipeline.trials:TrialOutcome",
-    "compute_control": "dualarm_cli.pipeline.control:compute_control",
-    "compute_transport": "dualarm_cli.pipeline.transport:compute_transport",
+    "compute_plan": "dualarm_cli.stages.plan:compute_plan",
+    "PlanResult": "dualarm_cli.stages.plan:PlanResult",
+    "compute_optimize": "dualarm_cli.stages.optimize.run:compute_optimize",
+    "OptimizeResult": "dualarm_cli.stages.optimize.run:OptimizeResult",
+    "run_trials": "dualarm_cli.stages.trials:run_trials",
+    "TrialTask": "dualarm_cli.stages.trials:TrialTask",
+    "TrialOutcome": "dualarm_cli.stages.trials:TrialOutcome",
+    "compute_control": "dualarm_cli.stages.control.run:compute_control",
+    "compute_transport": "dualarm_cli.stages.transport.run:compute_transport",
     # robot and planning (§2, §5.1)
     "Arm": "dualarm_cli.robot.model:Arm",
     "DualArm": "dualarm_cli.robot.dual:DualArm",
@@ -62,7 +62,7 @@ _EXPORTS: dict[str, str] = {
     "OptimizerResult": "dualarm_cli.optimize.result:OptimizerResult",
     "Optimizer": "dualarm_cli.optimize.protocol:Optimizer",
     "SearchResult": "dualarm_cli.optimize.protocol:SearchResult",
-    "call_optimizer": "dualarm_cli.optimize.protocol:call_optimizer",
+    "call_optimizer": "dualarm_cli.plugins.optimizer_call:call_optimizer",
     "GAParams": "dualarm_cli.optimize.params:GAParams",
     "GradientParams": "dualarm_cli.optimize.params:GradientParams",
     "CMAParams": "dualarm_cli.optimize.params:CMAParams",
@@ -76,7 +76,7 @@ _EXPORTS: dict[str, str] = {
     # controllers (§4) and simulation
     "JointController": "dualarm_cli.control.base:JointController",
     "ControllerContext": "dualarm_cli.control.plugin:ControllerContext",
-    "check_master_csv": "dualarm_cli.pipeline.master_csv:check_master_csv",
+    "check_master_csv": "dualarm_cli.stages.master_csv:check_master_csv",
     "JointReference": "dualarm_cli.control.reference:JointReference",
     "ErrorBounds": "dualarm_cli.control.reference:ErrorBounds",
     "AffineBounds": "dualarm_cli.control.reference:AffineBounds",

@@ -19,8 +19,8 @@ import pytest
 from typer.testing import CliRunner
 
 from dualarm_cli import cli as app_module
-from dualarm_cli import datafile
-from dualarm_cli.cache import ResultCache, make_key
+from dualarm_cli.runtime import datafile
+from dualarm_cli.runtime.cache import ResultCache, make_key
 from dualarm_cli.cli import app
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -124,7 +124,7 @@ def test_a_cache_entry_that_is_a_fifo_does_not_hang(cache, caplog):
 def test_a_cache_entry_larger_than_the_limit_is_not_read(cache, caplog, monkeypatch):
     key, _ = _stored(cache)
     monkeypatch.setattr(datafile, "MAX_BYTES", 100)
-    from dualarm_cli import cache as cache_module
+    from dualarm_cli.runtime import cache as cache_module
 
     monkeypatch.setattr(cache_module.read_entry, "__defaults__", (100,))
     with caplog.at_level(logging.WARNING):
@@ -211,7 +211,7 @@ def test_a_well_formed_trial_of_the_wrong_shape_is_recomputed(waypoints, caplog)
 
     from optimize_support import make_task
 
-    from dualarm_cli.pipeline.trials import outcome_problem, run_trial
+    from dualarm_cli.stages.trials import outcome_problem, run_trial
 
     task = make_task(waypoints, "esga", generations=1)
     outcome = run_trial(task)

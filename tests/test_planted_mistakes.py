@@ -12,7 +12,7 @@ import json
 import numpy as np
 import pytest
 
-from dualarm_cli import datafile
+from dualarm_cli.runtime import datafile
 
 pytest_plugins = ["optimize_support"]
 
@@ -108,7 +108,7 @@ def _well_formed(tree: dict, arrays: dict[str, np.ndarray]) -> bytes:
         ("dualarm_cli_evil:Thing", "not one of the package's"),  # a prefix, not the package
         ("dualarm_cli.cli:app", "is not a result type"),  # the package's, not a type
         ("dualarm_cli.errors:DualarmError", "is not a result type"),  # a plain class
-        ("dualarm_cli.datafile:dumps", "is not a result type"),
+        ("dualarm_cli.runtime.datafile:dumps", "is not a result type"),
     ],
 )
 def test_a_well_formed_data_file_naming_a_disallowed_class_is_refused(name, why):
@@ -129,8 +129,8 @@ def test_a_well_formed_data_file_naming_a_result_type_loads():
 
 def test_the_model_file_enters_the_control_key(tmp_path, monkeypatch):
     from dualarm_cli.config.control import ControlStageConfig
-    from dualarm_cli.pipeline import control as stage
-    from dualarm_cli.pipeline.control_types import Case
+    from dualarm_cli.stages.control import run as stage
+    from dualarm_cli.stages.control.types import Case
 
     cfg = ControlStageConfig()
     run = cfg.runs[0]
@@ -146,7 +146,7 @@ def test_the_package_model_files_enter_every_code_fingerprint():
     from pathlib import Path
 
     import dualarm_cli
-    from dualarm_cli.cache import module_files
+    from dualarm_cli.runtime.cache import module_files
 
     models = set(Path(dualarm_cli.__file__).resolve().parent.rglob("*.xml"))
     assert models and models <= set(module_files(("dualarm_cli.errors",)))
@@ -154,7 +154,7 @@ def test_the_package_model_files_enter_every_code_fingerprint():
 
 def test_a_sparse_q_of_t_file_exceeding_its_limit_only_between_samples_is_refused(tmp_path):
     from dualarm_cli.errors import ConfigError
-    from dualarm_cli.pipeline.master_csv import check_master_csv
+    from dualarm_cli.stages.master_csv import check_master_csv
     from dualarm_cli.planning.timeline import clamped_quintic
 
     q0 = np.array([-1.768, -0.321, 0.0, 1.588, 0.0, -1.233, -1.768])

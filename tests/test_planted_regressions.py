@@ -18,7 +18,7 @@ import pytest
 from typer.testing import CliRunner
 
 from dualarm_cli.cli import app
-from dualarm_cli.pipeline.reproduce import STEPS, load_profile
+from dualarm_cli.config.profiles import STEPS, load_profile
 from dualarm_cli.robot.model import MODEL_DIR
 
 ROOT = Path(__file__).resolve().parents[1]
