@@ -1,4 +1,4 @@
-"""Benchmark of the control stage: real-time factor of the 20 s single-arm run (issue 4).
+"""Benchmark of the control stage: real-time factor of the 20 s single-arm run.
 
 For each controller of the default experiment, the median over ``repeats`` of simulated
 time over wall time of the nominal run (controller in the loop, every check on), against

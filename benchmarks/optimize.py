@@ -1,4 +1,4 @@
-"""Benchmarks of the optimize stage (``python -m benchmarks --only optimize``; issue 13).
+"""Benchmarks of the optimize stage (``python -m benchmarks --only optimize``).
 
 Measured side by side in one process, on one core (BLAS limited to one thread by
 ``python -m benchmarks``), every figure the median of ``repeats`` runs, each run of
@@ -14,7 +14,8 @@ the measured code interleaved with one of its baseline so that load drifts hit b
 * how one evaluation and one improved trial grow with the number of waypoints
   (:mod:`.optimize_scaling`).
 
-Each target of issue 13 is a row whose note says ``met`` or ``missed``.
+Each speed target (the ``TARGET_*`` constants below) is a row whose note says ``met`` or
+``missed``.
 """
 
 from __future__ import annotations
@@ -55,7 +56,9 @@ PAPER_TIME = {
     "esga": _paper_time("ESGA"),
     "sga": _paper_time("SGA"),
 }
-#: Issue 13's targets.
+#: Targets of the optimize benchmarks: evaluations per second (batched, batched against
+#: scipy, one vector), seconds per improved trial, and seconds per gradient run reaching
+#: within 0.1 % of the best fitness known.
 TARGET_BATCHED_PER_S, TARGET_BATCHED_RATIO, TARGET_SINGLE_PER_S = 100e3, 24.0, 20e3
 TARGET_TRIAL_S, TARGET_GRADIENT_S, BEST_KNOWN_F = 1.0, 0.3, 16.808
 

@@ -3,10 +3,10 @@
 * First call of the compiled kernel in a fresh process (``import numba`` and the call),
   with an empty on-disk cache (the first run after an install: compilation) and with the
   cache that run wrote (every later start), against a fresh process that only imports
-  the package (issue 13 item 1).
+  the package.
 * One evaluation (batched population of 30) and one improved-GA trial against the number
   of waypoints, 51, 101, 201, 401 through the planner's step count, with the interval box
-  scaled by 50/n so that the range of durations stays that of the paper (issue 13 item 3).
+  scaled by 50/n so that the range of durations stays that of the paper.
   Both should grow linearly in n: the note gives the cost per interval relative to 51
   waypoints.
 """

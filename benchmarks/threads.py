@@ -1,4 +1,4 @@
-"""One improved-GA trial, quiet and beside a busy process (``--only threads``, issue 11 item 8).
+"""One improved-GA trial, quiet and beside a busy process (``--only threads``).
 
 Each trial is run the way ``dualarm optimize --jobs 1`` runs it: in this process under
 :func:`dualarm_cli.runtime.parallel.one_blas_thread` (pool workers get the same limit from
@@ -24,7 +24,7 @@ import pandas as pd
 
 from dualarm_cli.runtime.parallel import one_blas_thread
 
-#: A loaded trial may take at most this many times the quiet one (issue 11 item 8).
+#: A loaded trial may take at most this many times the quiet one.
 LOADED_TARGET_RATIO = 1.5
 SECTION = "threads"
 

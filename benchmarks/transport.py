@@ -1,4 +1,4 @@
-"""Benchmark of the transport stage: real-time factor of the whole lift (issues 5, 12).
+"""Benchmark of the transport stage: real-time factor of the whole lift.
 
 For the proposed controller and PD on the default experiment (both arms as one 14-joint
 slot, the default), and for the proposed controller with one slot per arm, the median over
@@ -8,11 +8,11 @@ rendering excluded — against MuJoCo stepping the same prepared scene (welds en
 the same number of steps with zero torque, each run paired with its own zero-torque run.
 Also the time to build both arms' reference (the slave's IK at every control step).
 
-The target (issue 12 item 6): the proposed law's lift at ≥ 50× on one core, where MuJoCo
-alone ran about 84× (issue 5 asked for 20×; the paper's Gazebo ran at 0.92–0.97×). On a
-slower or busier machine the share of MuJoCo's own rate (≥ 50/84) is the comparable
-figure. ``blf_numpy_reference`` is the same lift with the NumPy law and checks
-(``DUALARM_KERNEL=numpy``): the loop before the compiled step, measured side by side.
+The target: the proposed law's lift at ≥ 50× on one core, where MuJoCo alone ran about
+84× (the paper's Gazebo ran at 0.92–0.97×). On a slower or busier machine the share of
+MuJoCo's own rate (≥ 50/84) is the comparable figure. ``blf_numpy_reference`` is the same
+lift with the NumPy law and checks (``DUALARM_KERNEL=numpy``): the loop before the compiled
+step, measured side by side.
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ from dualarm_cli.stages.transport.run import prepare
 from dualarm_cli.stages.transport.simulate import run_transport, scene_for
 
 EXPERIMENT = Path("experiments/transport.yaml")
-#: Issue 12 item 6: the lift with the proposed law at >= 50x real time, logging included ...
+#: The target: the lift with the proposed law at >= 50x real time, logging included ...
 TARGET = 50.0
 #: ... on the machine where MuJoCo alone ran the same scene at about 84x.
 REFERENCE_ZERO_TORQUE = 84.0
@@ -145,7 +145,7 @@ def _backend(name: str):
 
 
 def _verdict(rtf: float, base: float, ratio: float) -> str:
-    """The issue's target, absolute and as the share of MuJoCo alone it implies."""
+    """The target, absolute and as the share of MuJoCo alone it implies."""
     met = "met" if rtf >= TARGET else "missed"
     share = TARGET / REFERENCE_ZERO_TORQUE
     rel = "met" if ratio >= share else "missed"

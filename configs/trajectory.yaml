@@ -1,4 +1,5 @@
-# Fitness of eq (9) as the brief rules (paper §3.1, §5.2): f = w1 t_f^2 + w2 ∫jerk^2 + n Pv + m Pa.
+# Fitness of eq (9) (paper §3.1, §5.2): f = w1 t_f^2 + w2 ∫jerk^2 + n Pv + m Pa, Pv and Pa
+# the squared excesses over Vmax and Amax on a dense fixed sampling (docs/decisions.md).
 max_velocity_rad_s: 0.4          # Vmax
 max_acceleration_rad_s2: 1.0     # Amax
 weight_time: 1.0                 # w1

@@ -3,7 +3,8 @@
 One source: config defaults, tables, console summaries and ``REPORT.md`` read these names;
 ``tests/test_paper.py`` fails when one of the distinctive values below is typed as a
 literal anywhere else in the package. Section and equation numbers are the paper's
-(``shared/paper.txt``); where the paper garbles a value the brief's ruling is named.
+(``shared/paper.txt``); where the paper garbles a value the reading used is named (the
+readings and their reasons: ``docs/decisions.md``).
 Importing this module costs nothing (plain tuples and frozen dataclasses).
 """
 

@@ -1,4 +1,4 @@
-# The improved algorithm's readings of paper §3.2-3.3 (issue 14): each case is one reading
+# The improved algorithm's readings of paper §3.2-3.3: each case is one reading
 # of the text (docs/optimize.md, "Readings"), run for the three schemes of eq (13) with
 # 5 seeded trials each (trial t uses SeedSequence(0).spawn(5)[t], so "printed" scheme 1
 # is Table 1's improved row and "minimize" its (minimize) row). 14 readings x 3 schemes x

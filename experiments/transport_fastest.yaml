@@ -1,6 +1,7 @@
 # dualarm transport on the fastest motion: the gradient optimizer's intervals (t_f about 3.7 s,
 # against the paper's 10 s) lifted under computed torque, the tuned PD and the law at fair
-# gains, against the paper's bounds (issue 12 item 3). See docs/transport.md.
+# gains, against the paper's bounds: can the lift be faster than the paper's within them?
+# See docs/transport.md.
 robot: ../configs/robot.yaml
 planner: ../configs/planner.yaml        # slave_method: exact (the paper's differential selectable)
 trajectory: ../configs/trajectory.yaml  # fitness; only used when optimizing on the spot

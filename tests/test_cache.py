@@ -1,4 +1,4 @@
-"""Issue 6 item 5: finished trials and simulations are kept; interrupted runs resume.
+"""The result cache: finished trials and simulations are kept; interrupted runs resume.
 
 The interrupted runs replace the trial function by one that counts its calls and raises
 ``KeyboardInterrupt`` (Ctrl-C) or kills its worker process on a chosen call. The stage runs

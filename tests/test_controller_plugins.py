@@ -1,4 +1,4 @@
-"""Controller plug-ins (issue 9 item 4): the protocol, the built-in factories, bad strings."""
+"""Controller plug-ins: the protocol, the built-in factories, bad strings."""
 
 from __future__ import annotations
 

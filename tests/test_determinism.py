@@ -1,4 +1,4 @@
-"""Issue 6 item 2: same config and seed → byte-identical CSV tables (timing columns aside).
+"""Determinism: same config and seed → byte-identical CSV tables (timing columns aside).
 
 Each stage runs twice through the CLI, the optimize stage with ``--jobs 1`` and
 ``--jobs 2``; every CSV of the two run folders is compared cell by cell as text, after

@@ -1,4 +1,4 @@
-"""The sampled-loop map of the stability check (issue 4 item 3), against independent derivations.
+"""The sampled-loop map of the stability check, against independent derivations.
 
 The map claims to be MuJoCo's ``implicitfast`` step of a joint PD with the torque held over
 the step. It is checked against (a) the 2×2 map worked out by hand for one joint, (b) known

@@ -1,4 +1,5 @@
-"""Examples (c) and (d) of issue 9 run as a user runs them (typer's runner, small settings)."""
+"""Examples (c) ``examples/my_controller.py`` and (d) ``examples/master_trajectory.py`` run
+as a user runs them (typer's runner, small settings)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Issue 12: the barrier law at fair gains, stopped runs named, the config's checks."""
+"""The barrier law at fair gains, stopped runs named, the config's checks."""
 
 from __future__ import annotations
 

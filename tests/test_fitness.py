@@ -67,7 +67,7 @@ def test_weights_from_config(waypoints):
     assert total == pytest.approx(expect, rel=1e-12)
 
 
-def test_random_individuals_on_the_briefs_scale(fitness):
+def test_random_individuals_score_on_the_scale_of_the_papers_values(fitness):
     f = fitness(np.random.default_rng(4).uniform(0.05, 1.0, (200, 50)))
     assert 600 < np.median(f) < 1500
 

@@ -1,4 +1,4 @@
-"""The compiled eq (9) kernel against the NumPy reference (issue 13 item 1).
+"""The compiled eq (9) kernel against the NumPy reference.
 
 The agreement asked for is 1e-12 relative on f. Each part is compared to 1e-12 of f as
 well: Pv and Pa are sums of squared small excesses ``|x| − limit``, whose own relative

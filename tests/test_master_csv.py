@@ -1,4 +1,4 @@
-"""A master trajectory ``t, q1 … q7`` for the transport stage (issue 9 item 7), checked."""
+"""A master trajectory ``t, q1 … q7`` for the transport stage, checked."""
 
 from __future__ import annotations
 

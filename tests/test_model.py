@@ -41,7 +41,7 @@ def test_dh_reference_depends_on_its_table():
     assert np.abs(dh_fk(q, table=tuple(table))[:3, 3] - dh_fk(q)[:3, 3]).max() > 1e-3
 
 
-def test_paper_start_poses_give_brief_flange_positions(dual):
+def test_paper_start_poses_put_both_flanges_down_0_3_m_apart(dual):
     T_left = dual.left.fk(dual.q_left_start)
     T_right = dual.right.fk(dual.q_right_start)
     np.testing.assert_allclose(T_left[:3, 3], [0.0999, 0.4999, 0.4998], atol=1e-4)

@@ -1,4 +1,5 @@
-"""`dualarm control` end to end through typer's runner (paper §6, issue 4 "done when")."""
+"""`dualarm control` end to end through typer's runner (paper §6): outputs, the barrier,
+the comparisons, failures and bad configs."""
 
 from __future__ import annotations
 

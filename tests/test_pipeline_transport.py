@@ -1,4 +1,4 @@
-"""`dualarm transport` end to end (paper §6, issue 5 "done when").
+"""`dualarm transport` end to end (paper §6): outputs, the lift, failures, the slot layouts.
 
 The short lift of both required laws runs once, in a fresh interpreter
 (transport_support.py); the other runs go through typer's runner or the library.

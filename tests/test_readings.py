@@ -1,4 +1,4 @@
-"""The readings of §3.2–3.3 as GA options (issue 14): defaults pinned bit for bit, each
+"""The readings of §3.2–3.3 as GA options: defaults pinned bit for bit, each
 option doing what its sentence of the paper says, and the readings sweep and verdict."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""`--scheduler` fails fast (issue 11 item 5): whatever answers at the address, one line.
+"""`--scheduler` fails fast: whatever answers at the address, one line.
 
 Each server is started here on 127.0.0.1 on a free port and shut down by the test: a
 closed port, a plain TCP service that speaks first (a banner), an HTTP server, and one

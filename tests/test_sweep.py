@@ -1,4 +1,4 @@
-"""`dualarm sweep` (issue 6 item 4): a grid on a Dask LocalCluster equals the local result."""
+"""`dualarm sweep`: a grid on a Dask LocalCluster equals the local result."""
 
 from __future__ import annotations
 

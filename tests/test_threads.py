@@ -1,4 +1,4 @@
-"""One BLAS thread per trial process (issue 11 item 8): in pool workers and inline trials.
+"""One BLAS thread per trial process: in pool workers and inline trials.
 
 Each check first raises this process's BLAS limit above one, so a worker that merely
 inherited this process's setting (fork) or an inline trial run without the limit would

@@ -1,4 +1,4 @@
-"""Config of the ``control`` stage (paper §4, eqs 14–21; §6 single-arm test; issue 4 robustness).
+"""Config of the ``control`` stage (paper §4, eqs 14–21; §6 single-arm test; robustness cases).
 
 Sections: ``controllers`` (gains of the barrier PD, PD and computed torque), ``reference``
 and ``bounds`` (the §6 test: ``θd = sin t``, ``(0.2 θd − 3, 1.2 θd + 0.8)``), ``simulation``

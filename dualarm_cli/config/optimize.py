@@ -1,4 +1,4 @@
-"""Config of the ``optimize`` stage (paper §3, §5.2; the brief's "Trajectory optimization").
+"""Config of the ``optimize`` stage (paper §3, §5.2; readings in ``docs/decisions.md``).
 
 Sections: ``trajectory`` (the fitness of eq 9: limits, weights, sampling), ``optimizer``
 (the GA parameters of §5.2, Newton of eq 12, schemes of eq 13, the gradient optimizer),
@@ -42,7 +42,8 @@ Settings = dict[str, JsonValue]
 
 
 class TrajectoryConfig(StrictModel):
-    """Fitness of eq (9): ``f = w1 t_f² + w2 ∫jerk² + n Pv + m Pa`` (brief's reading)."""
+    """Fitness of eq (9): ``f = w1 t_f² + w2 ∫jerk² + n Pv + m Pa``, Pv and Pa the squared
+    excesses over Vmax and Amax (the reading of ``docs/decisions.md``)."""
 
     max_velocity_rad_s: float = Field(
         paper.MAX_VELOCITY_RAD_S, gt=0, le=100, description="Vmax [rad/s]."

@@ -1,4 +1,4 @@
-"""Config of the ``plan`` stage (paper §2, §5.1, eq 30 as ruled in the brief)."""
+"""Config of the ``plan`` stage (paper §2, §5.1, eq 30 read as in ``docs/decisions.md``)."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ class PlannerConfig(StrictModel):
     """Master path and slave derivation.
 
     The master flange moves by ``displacement_m`` in ``n_steps`` equal steps, orientation
-    fixed: ``p_i = p_0 + i (p_f − p_0) / N`` (eq 30 read as the brief rules).
+    fixed: ``p_i = p_0 + i (p_f − p_0) / N`` (eq 30 with the ``i`` its print drops).
     """
 
     displacement_m: Annotated[Vec3, AfterValidator(within(2.0, "m"))] = Field(

@@ -28,11 +28,11 @@ STEPS = (
     Step("plan", "plan", "plan.yaml", "plan"),
     Step("table1", "optimize", "table1.yaml", "optimize/table1"),
     Step("table2", "optimize", "table2.yaml", "optimize/table2"),
-    # the improved algorithm's readings of §3.2-3.3 against Tables 1-2 (issue 14)
+    # the improved algorithm's readings of §3.2-3.3 against Tables 1-2
     Step("readings", "sweep", "readings.yaml", "readings"),
     Step("control", "control", "control.yaml", "control"),
     Step("transport", "transport", "transport.yaml", "transport"),
-    # the gradient optimizer's motion (t_f 3.7 s) lifted within the paper's bounds (issue 12)
+    # the gradient optimizer's motion (t_f 3.7 s) lifted within the paper's bounds
     Step("fastest", "transport", "transport_fastest.yaml", "transport_fastest"),
 )
 

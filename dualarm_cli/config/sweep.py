@@ -1,4 +1,4 @@
-"""Config of ``dualarm sweep``: an optimize experiment plus a grid of overrides (issue 6 item 4).
+"""Config of ``dualarm sweep``: an optimize experiment plus a grid of overrides.
 
 A sweep file is an optimize experiment (the base, composed from ``configs/`` as usual)
 with one more section::

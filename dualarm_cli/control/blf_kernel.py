@@ -1,4 +1,4 @@
-"""Compiled per-step arithmetic of the barrier-Lyapunov PD law, eq (21) (paper §4, issue 12).
+"""Compiled per-step arithmetic of the barrier-Lyapunov PD law, eq (21) (paper §4).
 
 :class:`~dualarm_cli.control.blf_pd.BLFController` evaluates eq (21) at every control step:
 ``e1 = θ − θd``, ``e2 = ė1 + (k1 + s) e1`` (eqs 15), ``ξ = e1 / k`` with ``k = k_b if e1 > 0

@@ -1,4 +1,4 @@
-"""Is a linear joint feedback stable when sampled at the control rate? (issue 4, item 3)
+"""Is a linear joint feedback stable when sampled at the control rate?
 
 Near the reference every controller of this package is, to first order, a joint PD:
 ``τ = −K_p e − K_d ė`` (the barrier PD with ``K_p = K_f (k2 (k1 + s) + c_b/k²)``,

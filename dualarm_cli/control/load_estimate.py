@@ -1,4 +1,4 @@
-"""Weighing an unknown load with the arms before the lift, then modelling it (§6, issue 12).
+"""Weighing an unknown load with the arms before the lift, then modelling it (paper §6).
 
 The paper (§6) claims robustness to the 10 kg box without saying how its weight is taken
 up. When no controller knows the box's mass, the box rests on its support during the hold

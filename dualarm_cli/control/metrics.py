@@ -1,4 +1,4 @@
-"""Tracking metrics of one closed-loop run (paper §6, Figure 8; the brief's barrier check).
+"""Tracking metrics of one closed-loop run (paper §6, Figure 8) and the barrier check.
 
 All of them are computed after the run from the logged true state, the reference and the
 error bounds, vectorized over time: the runner's loop stays free of bookkeeping.

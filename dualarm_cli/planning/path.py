@@ -1,7 +1,8 @@
-"""The master arm's Cartesian path, paper §5.1 eq (30) as ruled in the brief.
+"""The master arm's Cartesian path, paper §5.1 eq (30) with its typo corrected.
 
 ``p_i = p_0 + i (p_f − p_0) / N`` for ``i = 0..N``, orientation held at the start's.
-(The printed eq (30) drops the ``i``; with it every waypoint would be the same point.)
+(The printed eq (30) drops the ``i``; without it every waypoint after the first would be
+the same point. See ``docs/decisions.md``.)
 """
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""``results/REPORT.md``: every table and figure of the paper beside ours (issue 6).
+"""``results/REPORT.md``: every table and figure of the paper beside ours.
 
 Reads the stage outputs under a results folder (``plan/``, ``optimize/table1``,
 ``optimize/table2``, ``control/``, ``transport/``) and writes one Markdown report with the
@@ -274,7 +274,7 @@ def section_transport(root: Path) -> str:
     if claims.is_file():
         c = pd.read_csv(claims)
         out.append(
-            "The paper's claims (and the issue's box targets) against ours:\n\n"
+            "The paper's claims (and our own box targets) against ours:\n\n"
             + markdown_table(c, ".4g")
             + "\n"
         )

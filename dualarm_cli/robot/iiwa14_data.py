@@ -2,8 +2,10 @@
 
 Sources, each figure traced to one of them:
 
-* Kinematics: the standard Denavit–Hartenberg table of the brief (paper §5.1, built there
-  with the Robotics Toolbox): all ``a_i = 0``, ``d = (0.36, 0, 0.42, 0, 0.40, 0, 0.126)`` m.
+* Kinematics: the standard Denavit–Hartenberg table of the published iiwa 14 link lengths
+  (paper §5.1 builds its model with the Robotics Toolbox and prints no table): all
+  ``a_i = 0``, ``d = (0.36, 0, 0.42, 0, 0.40, 0, 0.126)`` m. With it the paper's start
+  poses put both flanges straight down, 0.3 m apart (``docs/decisions.md``).
 * Link masses, centres of mass and inertias: the open iiwa 14 description distributed with
   Drake (``iiwa14_no_collision.urdf``), which agrees with KUKA's CAD masses to within the
   cables and covers that the CAD leaves out. Summed from the compiled model: 25.61 kg of

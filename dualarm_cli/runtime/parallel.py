@@ -1,17 +1,16 @@
 """Where independent work runs: in this process, in local processes, or on a Dask cluster.
 
-Implements issue 6 item 4 ("one executor interface"). Every backend is a
-``concurrent.futures.Executor``:
+One executor interface for all of them: every backend is a ``concurrent.futures.Executor``:
 
 * ``jobs == 1`` and no scheduler: :class:`InlineExecutor`, this process, one item at a time;
 * ``jobs > 1``: ``ProcessPoolExecutor(max_workers=jobs)``, each worker limited to one
-  BLAS/OpenMP thread (:func:`limit_worker_threads`, issue 11 item 8), so ``jobs`` workers
-  use ``jobs`` cores instead of ``jobs`` × cores threads fighting over them;
+  BLAS/OpenMP thread (:func:`limit_worker_threads`), so ``jobs`` workers use ``jobs`` cores
+  instead of ``jobs`` × cores threads fighting over them;
 * ``scheduler="tcp://HOST:PORT"``: ``dask.distributed.Client(address).get_executor()``,
   the workers of an existing Dask cluster (``jobs`` is then ignored). The address is
-  checked first, within :data:`SCHEDULER_DEADLINE_S` (issue 11 item 5): a raw TCP connect,
-  then the Dask handshake in a daemon thread with a hard deadline, so a closed port, another
-  service or one that never answers is one :class:`~dualarm_cli.errors.DualarmError`.
+  checked first, within :data:`SCHEDULER_DEADLINE_S`: a raw TCP connect, then the Dask
+  handshake in a daemon thread with a hard deadline, so a closed port, another service or
+  one that never answers is one :class:`~dualarm_cli.errors.DualarmError`.
 
 :func:`completed` submits the items and yields results as they finish, so a caller can
 store each one at once (the result cache of :mod:`dualarm_cli.runtime.cache`). Inline work runs

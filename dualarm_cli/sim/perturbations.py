@@ -1,6 +1,6 @@
 """What the plant adds that the controller does not know: external torques and sensor noise.
 
-Beyond the paper (issue 4, robustness): an external joint-torque disturbance ``τ_d(t)``
+Beyond the paper (robustness cases): an external joint-torque disturbance ``τ_d(t)``
 (eq (19) has it, the paper never sizes it) made of a sinusoid and a step, and white
 Gaussian noise on the measured joint positions and velocities. Both are sampled once for
 the whole run on the control grid, so the runner only indexes arrays.

@@ -1,4 +1,4 @@
-"""Compiled per-step checks and logging of the closed-loop runner (paper §6, issue 12).
+"""Compiled per-step checks and logging of the closed-loop runner (paper §6).
 
 Each control step the runner (:mod:`dualarm_cli.sim.runner`) logs a slot's true state,
 checks it against the allowed band (finite, inside the joint limits and — for barrier

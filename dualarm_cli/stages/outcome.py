@@ -1,4 +1,4 @@
-"""How a run that stopped early is named in tables and figures (issue 12 item 4).
+"""How a run that stopped early is named in tables and figures.
 
 A run the runner stopped (:class:`~dualarm_cli.sim.runner.BlowUpError`: the error left the
 barrier of eq (16), a joint passed its limit, the state went non-finite) has a maximum

@@ -1,4 +1,4 @@
-"""``dualarm reproduce``: the whole paper in one command, under one progress display (issue 6).
+"""``dualarm reproduce``: the whole paper in one command, under one progress display.
 
 Runs plan (§2) → optimize Tables 1 and 2 (§3, §5.2) → the readings of §3.2–3.3 (a sweep)
 → control (§4, §6) → transport (§6)

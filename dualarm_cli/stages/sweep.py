@@ -1,4 +1,4 @@
-"""The ``sweep`` stage: a grid of optimize experiments in one tidy table (issue 6 item 4).
+"""The ``sweep`` stage: a grid of optimize experiments in one tidy table.
 
 Loads a sweep file (:mod:`dualarm_cli.config.sweep`), expands the grid (the product of
 the axes, in the order written), builds every point's trials as ``dualarm optimize``

@@ -14,8 +14,8 @@ cluster); any other executor can be passed in. With a
 :class:`~dualarm_cli.runtime.cache.ResultCache`, a trial already done (same optimizer and fitness
 config, waypoints and seed, and the same code: the modules the method's call reaches)
 is loaded instead of run, and each finished trial is stored as soon as it comes back.
-Trials run with one BLAS/OpenMP thread per process, in this process as in the workers
-(issue 11 item 8), so ``jobs`` trials at once use ``jobs`` cores.
+Trials run with one BLAS/OpenMP thread per process, in this process as in the workers,
+so ``jobs`` trials at once use ``jobs`` cores.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Fitness of paper eq (9) on the time intervals, batched over a population (§3.1, §5.2).
 
-As the brief rules: ``f = w1 S1² + w2 S2 + n Pv + m Pa`` with ``S1 = t_f``,
+Read as ``f = w1 S1² + w2 S2 + n Pv + m Pa`` (``docs/decisions.md``) with ``S1 = t_f``,
 ``S2 = Σ_joints ∫₀^t_f jerk² dt`` (exact: 3-point Gauss–Legendre on every piece, jerk being
 quadratic there), and ``Pv``, ``Pa`` the sums, over a dense fixed sampling (fractions
 ``k/K``, k = 0…K−1, of every interval), of the squared amounts by which ``|v|`` exceeds

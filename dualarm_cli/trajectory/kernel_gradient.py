@@ -1,4 +1,4 @@
-"""Compiled exact gradient of the eq (9) fitness, one loop per interval vector (issue 13).
+"""Compiled exact gradient of the eq (9) fitness, one loop per interval vector.
 
 The adjoint computation of :mod:`.adjoint` (the NumPy reference; the derivation is there)
 fused into one pass per individual with the knot system and its factor of :mod:`.kernel`:

@@ -17,7 +17,7 @@ from dualarm_cli.stages.control import tables
 from dualarm_cli.stages.control.types import ControlResult
 from dualarm_cli.stages.outcome import label_stopped
 
-#: Columns of a stopped run that hold values measured only up to the stop (issue 12 item 4).
+#: Columns of a stopped run that hold values measured only up to the stop.
 UNTIL_STOP = ("max_abs_e1_rad", "rms_e1_rad", "max_abs_e2_rad_s", "min_barrier_margin_rad")
 
 

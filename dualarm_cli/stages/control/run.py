@@ -269,7 +269,7 @@ def compute_control(
     """Every nominal run, then every robustness case of the listed runs (no output files).
 
     With a ``cache``, each simulation done before with the same config is loaded, and each
-    new one is stored as soon as it finishes (issue 6 item 5). ``jobs``: worker processes
+    new one is stored as soon as it finishes. ``jobs``: worker processes
     for the simulations (:func:`run_cases`); the result does not depend on it.
     """
     controllers.resolve_controllers(cfg.runs)  # a bad plug-in fails before any work

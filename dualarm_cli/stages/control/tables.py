@@ -1,4 +1,4 @@
-"""Tables and summary of the ``control`` stage (paper §6, issue 4 items 3–8).
+"""Tables and summary of the ``control`` stage (paper §6, Figure 8; robustness; stability).
 
 Pure functions from the stage's results to :class:`pandas.DataFrame` rows and the summary
 dict; :mod:`dualarm_cli.stages.control.run` writes them.
@@ -40,12 +40,12 @@ def _row(out: RunOutcome) -> dict[str, Any]:
 
 
 def run_outcome(out: RunOutcome) -> str:
-    """``ok`` or the stop named with its reason, time and joint (issue 12 item 4)."""
+    """``ok`` or the stop named with its reason, time and joint."""
     return outcome(out.failure_kind, out.failure_time_s, out.failure_joint)
 
 
 def tracking_table(res: ControlResult, labels: dict[str, str]) -> pd.DataFrame:
-    """One row per nominal run: the worst joint of each metric (issue 4 item 5)."""
+    """One row per nominal run: the worst joint of each metric."""
     rows = [{"run": name, "label": labels[name], **_row(out)} for name, out in res.nominal.items()]
     return pd.DataFrame(rows)
 
@@ -73,12 +73,12 @@ def per_joint_table(outcomes: Iterable[RunOutcome]) -> pd.DataFrame:
 
 
 def robustness_table(outcomes: Iterable[RunOutcome]) -> pd.DataFrame:
-    """One row per (case, run) (issue 4 item 6)."""
+    """One row per (case, run)."""
     return pd.DataFrame([{"case": o.case, "run": o.run, **_row(o)} for o in outcomes])
 
 
 def stability_table(setup: ControlSetup, gains: BLFGains) -> pd.DataFrame:
-    """Spectral radius of the sampled loop at the control rate vs the plant's armature (item 3).
+    """Spectral radius of the sampled loop at the control rate vs the plant's armature.
 
     The barrier PD is linearized at ``e1 = 0`` with the largest ``s`` of the run and the
     stiffest barrier (smallest ``k``): ``K_p = K_f (k2 (k1 + s) + c_b / k²)``, ``K_d = K_f k2``.
@@ -119,7 +119,7 @@ def stability_table(setup: ControlSetup, gains: BLFGains) -> pd.DataFrame:
 def gravity_table(
     setup: ControlSetup, gains: BLFGains, nominal: dict[str, RunOutcome]
 ) -> pd.DataFrame:
-    """Can the law as printed hold the arm? Static sag estimate vs measured errors (item 4)."""
+    """Can the law as printed hold the arm? Static sag estimate vs measured errors."""
     ref, b, arm = setup.reference, setup.bounds, setup.arm
     q = ref.q[:: max(1, len(ref.q) // 400)]
     g = np.abs(np.array([arm.gravity(x) for x in q])).max(axis=0)

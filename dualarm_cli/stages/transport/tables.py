@@ -1,4 +1,4 @@
-"""Tables, series and summary of the ``transport`` stage (paper §6, Figure 10; issue 5 item 3).
+"""Tables, series and summary of the ``transport`` stage (paper §6, Figure 10).
 
 Pure functions from the runs' outcomes to :class:`pandas.DataFrame` rows and the summary
 dict. The errors are those Figure 10 plots: ``e1 = θ − θd`` and the velocity error
@@ -27,7 +27,8 @@ PAPER_CLAIMS = {
     "max_abs_e2_rad_s": (paper.TRANSPORT.max_velocity_error_rad_s, "<="),
     "mean_abs_e2_rad_s": (paper.TRANSPORT.mean_velocity_error_rad_s, "<"),
 }
-#: The issue's targets for the box: the paper's 0.3 m lift (§5.1) ± 0.005 m, tilt under 1°.
+#: This project's own targets for the box, beyond the paper's claims: the paper's 0.3 m lift
+#: (§5.1) ± 0.005 m, tilt under 1° (``docs/decisions.md``).
 LIFT_TARGET_M = paper.LIFT_DISPLACEMENT_M[2]
 LIFT_TOLERANCE_M, TILT_LIMIT_DEG = 0.005, 1.0
 
@@ -104,7 +105,7 @@ def _status(out: RunOutcome) -> str:
 
 
 def run_outcome(out: RunOutcome) -> str:
-    """``ok`` or the stop with its reason, time and arm/joint (issue 12 item 4)."""
+    """``ok`` or the stop with its reason, time and arm/joint."""
     where = out.failure.rsplit(" = ", 1)[-1] if " = " in out.failure else None
     return outcome(out.failure_kind, out.failure_time_s, where)
 
@@ -112,7 +113,7 @@ def run_outcome(out: RunOutcome) -> str:
 def transport_table(
     setup: TransportSetup, outcomes: dict[str, RunOutcome], labels: dict[str, str]
 ) -> pd.DataFrame:
-    """One row per run and arm, the paper's claims beside ours (issue 5 item 3)."""
+    """One row per run and arm, the paper's claims beside ours."""
     rows = []
     for name, out in outcomes.items():
         box = box_metrics(out)
@@ -168,7 +169,7 @@ def transport_markdown(table: pd.DataFrame) -> str:
 
 
 def claims_table(setup: TransportSetup, outcomes: dict[str, RunOutcome]) -> pd.DataFrame:
-    """Each claim of the paper and target of the issue, with every run's value per arm."""
+    """Each claim of the paper and each of our box targets, with every run's value per arm."""
     rows = []
     for name, out in outcomes.items():
         box = box_metrics(out)
@@ -192,7 +193,7 @@ def claims_table(setup: TransportSetup, outcomes: dict[str, RunOutcome]) -> pd.D
                 "arm": "box",
                 "quantity": "box_height_change_m",
                 "ours": lift,
-                "claim": f"{LIFT_TARGET_M:.3f} ± {LIFT_TOLERANCE_M:.3f} (issue)",
+                "claim": f"{LIFT_TARGET_M:.3f} ± {LIFT_TOLERANCE_M:.3f} (our target)",
                 "met": bool(abs(lift - LIFT_TARGET_M) <= LIFT_TOLERANCE_M),
             }
         )
@@ -202,7 +203,7 @@ def claims_table(setup: TransportSetup, outcomes: dict[str, RunOutcome]) -> pd.D
                 "arm": "box",
                 "quantity": "box_max_tilt_deg",
                 "ours": box["box_max_tilt_deg"],
-                "claim": f"< {TILT_LIMIT_DEG:g} (issue)",
+                "claim": f"< {TILT_LIMIT_DEG:g} (our target)",
                 "met": bool(box["box_max_tilt_deg"] < TILT_LIMIT_DEG),
             }
         )

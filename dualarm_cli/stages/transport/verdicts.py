@@ -1,10 +1,10 @@
-"""Headline comparisons of the ``transport`` stage for the report (paper §6, issue 12).
+"""Headline comparisons of the ``transport`` stage for the report (paper §6).
 
 * ``fair_gains``: each run of the barrier law at fair gains (``gains: fair``) beside the
   tuned PD and the law at its configured (paper's) gains with the same box model;
 * ``unknown_box``: each run that weighed the box (``box_model: estimated``): the estimate
-  against the true mass, and the lift against the targets (rise 0.300 ± 0.005 m, tilt < 1°,
-  max |e1| < 0.004 rad, the paper's bound);
+  against the true mass, and the lift against the targets (our own: rise 0.300 ± 0.005 m,
+  tilt < 1°; the paper's bound: max |e1| < 0.004 rad);
 * ``lift_vs_paper``: the motion time against the paper's (Figure 10: 4 s to 14 s) and which
   runs stay within the paper's bounds during the lift.
 
@@ -123,7 +123,7 @@ def unknown_box(setup: TransportSetup, outcomes: dict[str, RunOutcome]) -> dict[
 def lift_vs_paper(setup: TransportSetup, outcomes: dict[str, RunOutcome]) -> dict[str, Any]:
     """Is this motion faster than the paper's (Figure 10: about 4 s to 14 s), and which runs
     lift within the paper's error bounds (and the box targets)? For the report's verdict row
-    "lifts faster than the paper within its bounds" (issue 12 item 3)."""
+    "lifts faster than the paper within its bounds"."""
     paper_s = paper.TRANSPORT.motion_end_s - paper.TRANSPORT.motion_start_s
     motion_s = float(setup.timing.intervals_s.sum())
     runs = {}
