@@ -2,9 +2,10 @@
 
 One source: config defaults, tables, console summaries and ``REPORT.md`` read these names;
 ``tests/test_paper.py`` fails when one of the distinctive values below is typed as a
-literal anywhere else in the package. Section and equation numbers are the paper's
-(``shared/paper.txt``); where the paper garbles a value the reading used is named (the
-readings and their reasons: ``docs/decisions.md``).
+literal anywhere else in the package. Section and equation numbers are those of the paper,
+"Optimization Control of Cooperative Trajectory towards Dual Arms Based on Time-Varying
+Constrained Output State" (the README cites it in full); where the paper garbles a value the
+reading used is named (the readings and their reasons: ``docs/decisions.md``).
 Importing this module costs nothing (plain tuples and frozen dataclasses).
 """
 
