@@ -20,12 +20,10 @@ out_console = Console()
 
 
 class State:
-    quiet = False
     debug = False
 
 
 def _setup_logging(quiet: bool) -> None:
-    State.quiet = quiet
     logging.basicConfig(
         level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s", force=True
     )

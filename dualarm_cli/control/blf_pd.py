@@ -18,7 +18,7 @@ is the same law stepped by the runner, with every time-only term precomputed.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
@@ -86,12 +86,6 @@ def paper_gains(dof: int = NQ, **overrides) -> BLFGains:
     )
     base.update(overrides)
     return BLFGains(**base)
-
-
-def tile_gains(gains: BLFGains, copies: int) -> BLFGains:
-    """The same gains for ``copies`` arms side by side (per-joint arrays tiled)."""
-    tiled = {f: np.tile(np.asarray(getattr(gains, f)), copies) for f in ("k1", "beta", "k2", "kf")}
-    return replace(gains, **tiled)
 
 
 def _copies(dof: int) -> int:

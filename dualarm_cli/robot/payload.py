@@ -22,7 +22,6 @@ result is the two arms' results side by side (tested bit for bit).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
 
 import numpy as np
 import pinocchio as pin
@@ -31,7 +30,6 @@ from dualarm_cli.errors import ModelError
 from dualarm_cli.numerics import inv_se3, matmul
 from dualarm_cli.robot.model import NQ, Arm
 
-BoxModel = Literal["none", "half_at_grasp", "half_at_centre"]
 BOX_MODELS: tuple[str, ...] = ("none", "half_at_grasp", "half_at_centre")
 #: Pinocchio index of the flange link's joint (0 is the universe, the arm's joints are 1…NQ).
 LAST_JOINT = NQ

@@ -183,13 +183,6 @@ def run_key(cfg: ControlStageConfig, run: RunConfig, case: Case) -> CacheKey:
     return make_key("control.run", task, cfg.seed, sources)
 
 
-def cached_run_case(
-    setup: ControlSetup, run: RunConfig, case: Case, cache: ResultCache | None
-) -> RunOutcome:
-    """:func:`run_case`, loaded from the cache when done before and stored when new."""
-    return run_cases(setup, [(run, case)], cache)[0]
-
-
 def _run_item(setup: ControlSetup, item: tuple[RunConfig, Case]) -> RunOutcome:
     """One (run, case) item of :func:`run_cases` (module level: workers receive it)."""
     return run_case(setup, *item)

@@ -39,8 +39,7 @@ from dualarm_cli.stages.trials import TrialOutcome, TrialTask, run_trials, trial
 from dualarm_cli.trajectory.bspline import fit
 from dualarm_cli.trajectory.fitness import TrajectoryFitness, make_fitness
 
-#: Run labels of the optimizers run beside the GA (beyond the paper), by algorithm.
-REFERENCE = REFERENCES["gradient"]
+#: The figure each table of the paper is drawn beside.
 FIGURE_OF_TABLE = {"table1": "figure_5", "table2": "figure_6", "none": "figure_fitness"}
 
 
