@@ -9,8 +9,8 @@ import yaml
 
 from dualarm_cli.config import IKConfig, PlannerConfig, PlanStageConfig, RobotConfig, load_config
 from dualarm_cli.config.base import parse_override
-from dualarm_cli.runtime.files import dump_resolved
 from dualarm_cli.errors import ConfigError
+from dualarm_cli.runtime.files import dump_resolved
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -19,9 +19,9 @@ import pytest
 from typer.testing import CliRunner
 
 from dualarm_cli import cli as app_module
+from dualarm_cli.cli import app
 from dualarm_cli.runtime import datafile
 from dualarm_cli.runtime.cache import ResultCache, make_key
-from dualarm_cli.cli import app
 
 ROOT = Path(__file__).resolve().parents[1]
 runner = CliRunner()

@@ -18,11 +18,10 @@ import pytest
 from dualarm_cli.config.optimize import TrajectoryConfig
 from dualarm_cli.errors import DualarmError
 from dualarm_cli.runtime import kernel_switch
-from dualarm_cli.trajectory import kernel, kernel_api
+from dualarm_cli.trajectory import kernel_api
 from dualarm_cli.trajectory.fitness import make_fitness
 
 pytest_plugins = ["optimize_support"]
-pytestmark = pytest.mark.skipif(kernel.compiled() is None, reason="numba is not installed")
 RTOL = 1e-12
 
 
@@ -132,11 +131,10 @@ def refuse(self):
     raise OSError("read-only")
 caching._CacheLocator.ensure_cache_path = refuse
 import numpy as np
-from dualarm_cli.trajectory import kernel, kernel_api
 with warnings.catch_warnings(record=True) as caught:
     warnings.simplefilter("always")
-    fn = kernel.compiled()
-assert fn is not None and any("cannot cache" in str(w.message) for w in caught), caught
+    from dualarm_cli.trajectory import kernel
+assert any("cannot cache" in str(w.message) for w in caught), caught
 from dualarm_cli.config.optimize import TrajectoryConfig
 from dualarm_cli.trajectory.fitness import make_fitness
 q = np.linspace(0, 1, 11)[:, None] * np.array([1.0, 0.5])

@@ -16,12 +16,10 @@ from __future__ import annotations
 from pathlib import Path
 
 import numpy as np
-import pytest
 
-from dualarm_cli.trajectory import kernel, kernel_api
+from dualarm_cli.trajectory import kernel_api
 
 pytest_plugins = ["optimize_support"]
-pytestmark = pytest.mark.skipif(kernel.compiled() is None, reason="numba is not installed")
 RECORD = Path(__file__).parent / "data" / "kernel_recorded.npz"
 
 

@@ -154,8 +154,8 @@ def test_the_package_model_files_enter_every_code_fingerprint():
 
 def test_a_sparse_q_of_t_file_exceeding_its_limit_only_between_samples_is_refused(tmp_path):
     from dualarm_cli.errors import ConfigError
-    from dualarm_cli.stages.master_csv import check_master_csv
     from dualarm_cli.planning.timeline import clamped_quintic
+    from dualarm_cli.stages.master_csv import check_master_csv
 
     q0 = np.array([-1.768, -0.321, 0.0, 1.588, 0.0, -1.233, -1.768])
     t = np.array([0.0, 0.4, 2.0])

@@ -17,7 +17,6 @@ reference instead (as for the eq (9) fitness).
 
 from __future__ import annotations
 
-import warnings
 from functools import cache
 
 import numpy as np
@@ -82,24 +81,14 @@ def blf_step(k, q, dq, table, consts, state, gravity, p, law, xi_max):  # pragma
 
 @cache
 def compiled():
-    """The compiled :func:`blf_step`, or ``None`` when numba is not installed.
+    """The compiled :func:`blf_step`, once per process (numba is imported here, lazily).
 
-    Compiled once per process: read from the on-disk cache when present, else compiled
-    (a few seconds) and written there when the folder is writable.
+    Read from the on-disk cache when present, else compiled (a few seconds) and written
+    there when the folder is writable (:func:`dualarm_cli.runtime.jit.kernel`).
     """
-    try:
-        import numba
-    except ImportError:
-        return None
-    try:
-        return numba.njit(cache=True, nogil=True)(blf_step)
-    except RuntimeError as exc:  # numba found no writable cache folder
-        warnings.warn(
-            f"numba cannot cache the BLF kernel ({exc}); compiling it in memory",
-            RuntimeWarning,
-            stacklevel=2,
-        )
-        return numba.njit(cache=False, nogil=True)(blf_step)
+    from dualarm_cli.runtime.jit import kernel
+
+    return kernel(blf_step)
 
 
 def time_table(q_d, dq_d, c, ka, kb) -> np.ndarray:

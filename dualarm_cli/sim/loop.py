@@ -164,7 +164,7 @@ def _actuate(s: Slot, k: int, clip) -> None:
 def loop_numpy(
     model, data, slots, n, sub, kernels, warn, on_step, on_step_every, progress, progress_every
 ) -> None:
-    """The control loop in NumPy (``DUALARM_KERNEL=numpy`` or no numba): the reference.
+    """The control loop in NumPy (``DUALARM_KERNEL=numpy``): the reference.
 
     Same arguments as :func:`loop_compiled` (``kernels`` unused); bit-identical logs.
     """

@@ -7,15 +7,14 @@ torque and clips it to the motors' range. In NumPy that is about ten ufunc calls
 7- or 14-element arrays; the two functions here do each half in one compiled pass. They
 only copy, compare and clip, so the logs are bit-identical to the NumPy path's.
 
-Numba is imported here and nowhere else in :mod:`dualarm_cli.sim`, by :func:`compiled`,
-on the first run (machine code cached on disk beside this file). ``DUALARM_KERNEL=numpy``
+The kernels are compiled by :func:`compiled` on the first run (machine code cached on disk
+beside this file). ``DUALARM_KERNEL=numpy``
 (:func:`dualarm_cli.runtime.kernel_switch.use_numba`) selects the NumPy path instead.
 """
 
 from __future__ import annotations
 
 import math
-import warnings
 from functools import cache
 from typing import NamedTuple
 
@@ -106,20 +105,9 @@ class StepKernels(NamedTuple):
 
 
 @cache
-def compiled() -> StepKernels | None:
-    """Both kernels compiled once per process, or ``None`` when numba is not installed."""
-    try:
-        import numba
-    except ImportError:
-        return None
-    try:
-        jit = numba.njit(cache=True, nogil=True)
-        return StepKernels(jit(log_and_check), jit(log_and_clip))
-    except RuntimeError as exc:  # numba found no writable cache folder
-        warnings.warn(
-            f"numba cannot cache the runner's kernels ({exc}); compiling them in memory",
-            RuntimeWarning,
-            stacklevel=2,
-        )
-        jit = numba.njit(cache=False, nogil=True)
-        return StepKernels(jit(log_and_check), jit(log_and_clip))
+def compiled() -> StepKernels:
+    """Both kernels compiled once per process (numba is imported here, lazily; machine code
+    cached on disk by :func:`dualarm_cli.runtime.jit.kernel`)."""
+    from dualarm_cli.runtime.jit import kernel
+
+    return StepKernels(kernel(log_and_check), kernel(log_and_clip))

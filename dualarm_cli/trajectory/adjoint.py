@@ -62,8 +62,8 @@ def _penalty_terms(u: np.ndarray, h: np.ndarray, order: int, limit: float, s: np
 def value_and_gradient(fit: TrajectoryFitness, intervals: np.ndarray) -> ValueAndGradient:
     """f of eq (9) and its exact gradient for a batch (B, n) or one vector (n,) of intervals.
 
-    By the compiled kernel of :mod:`.kernel_gradient`, else (``DUALARM_KERNEL=numpy`` or no
-    numba) by :func:`value_and_gradient_reference`.
+    By the compiled kernel of :mod:`.kernel_gradient`, else (``DUALARM_KERNEL=numpy``)
+    by :func:`value_and_gradient_reference`.
     """
     out = kernel_api.value_and_gradient(fit, intervals)
     if out is None:

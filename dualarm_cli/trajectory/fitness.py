@@ -118,7 +118,7 @@ class TrajectoryFitness:
         """All parts of eq (9); a 1-D input gives floats, a (B, n) input arrays (B,).
 
         Evaluated by the compiled kernel of :mod:`.kernel`, or by :meth:`parts_reference`
-        when ``DUALARM_KERNEL=numpy`` or numba is not installed; the two agree to 1e-12.
+        when ``DUALARM_KERNEL=numpy``; the two agree to 1e-12.
         """
         x = np.asarray(intervals, float)
         out = kernel_api.parts(self, x)

@@ -10,26 +10,21 @@ temporaries. No fastmath; the results differ from the reference by rounding only
 rearranged, but each value keeps its operations and their order: the GA trials behind the
 committed tables follow the fitness to the last bit (``tests/test_kernel_recorded.py``).
 
-Numba is imported here and nowhere else, by :func:`compiled` on the first evaluation
-(:mod:`.kernel_api` calls it). The machine code is cached on disk beside this file
-(``cache=True``); where no cache folder can be written it is compiled in memory at each
-start instead.
+The functions are plain Python compiled by :func:`dualarm_cli.runtime.jit.kernel` (cached
+on disk beside this file); they call one another, and the knot system of
+:mod:`.kernel_band`, by name. :mod:`.kernel_api` imports this module on the first
+evaluation, so importing the package does not import numba.
 """
 
 from __future__ import annotations
 
-import warnings
-from functools import cache
-
 import numpy as np
 
-from dualarm_cli.trajectory import kernel_band
+from dualarm_cli.runtime.jit import kernel
 from dualarm_cli.trajectory.kernel_band import _assemble, _cholesky, _solve
 
-# The functions below are plain Python written for numba (they run uncompiled too, slowly);
-# :func:`compiled` compiles them.
 
-
+@kernel
 def _block_sum(a, lo, n):  # pragma: no cover
     """Σ a[lo : lo + n] for n ≤ 128 in NumPy's order (8 running sums, then the rest)."""
     if n < 8:
@@ -52,6 +47,7 @@ def _block_sum(a, lo, n):  # pragma: no cover
     return res
 
 
+@kernel
 def _pairwise_sum(a, program, stack):  # pragma: no cover
     """Σ a in NumPy's pairwise order, so t_f equals ``h.sum(axis=1)`` bit for bit.
 
@@ -70,6 +66,7 @@ def _pairwise_sum(a, program, stack):  # pragma: no cover
     return stack[0]
 
 
+@kernel
 def _sample_penalty(C, basis, limit, acc):  # pragma: no cover
     """``acc[r] = Σ_k max(|x_rk| − limit, 0)²`` with ``x_rk = Σ_m C[m, r] basis[m, k]``.
 
@@ -88,6 +85,7 @@ def _sample_penalty(C, basis, limit, acc):  # pragma: no cover
             acc[r] += e * e
 
 
+@kernel
 def _scale_columns(C, factor):  # pragma: no cover
     """``C[m, r] *= factor[r]``: one more 1/h, i.e. one derivative order up."""
     for m in range(6):
@@ -95,6 +93,7 @@ def _scale_columns(C, factor):  # pragma: no cover
             C[m, r] *= factor[r]
 
 
+@kernel
 def _fitness_rows(h, q, tables, scalars, program, out):  # pragma: no cover
     """Eq (9) and its parts for every row of ``h``.
 
@@ -193,61 +192,3 @@ def _fitness_rows(h, q, tables, scalars, program, out):  # pragma: no cover
         total = total + scalars[4] * pv + scalars[5] * pa
         out[0, b], out[1, b], out[2, b], out[3, b], out[4, b] = total, t_f, s2, pv, pa
     return failed
-
-
-_HELPERS = ("_block_sum", "_pairwise_sum", "_sample_penalty", "_scale_columns")
-
-
-@cache
-def compiled():
-    """The compiled :func:`_fitness_rows`, or ``None`` when numba is not installed.
-
-    Compiled once per process: read from the on-disk cache when present, else compiled
-    (1–2 s on a quiet machine) and written there when the folder is writable.
-    """
-    try:
-        import numba
-    except ImportError:
-        return None
-    global _JIT
-    try:
-        _JIT = numba.njit(cache=True, nogil=True)
-        return _jit_all(_JIT)
-    except RuntimeError as exc:  # numba found no writable cache folder
-        warnings.warn(
-            f"numba cannot cache the fitness kernel ({exc}); compiling it in memory",
-            RuntimeWarning,
-            stacklevel=2,
-        )
-        _JIT = numba.njit(cache=False, nogil=True)
-        return _jit_all(_JIT)
-
-
-def _jit_all(jit):
-    """Replaces the helpers by their compiled dispatchers (the kernels call them by global
-    name, so they must be compiled first) and returns the compiled fitness kernel."""
-    for name in kernel_band.HELPERS:  # callees before callers
-        func = getattr(kernel_band, name)
-        setattr(kernel_band, name, jit(getattr(func, "py_func", func)))
-    for name in ("_assemble", "_cholesky", "_solve"):
-        globals()[name] = getattr(kernel_band, name)
-    for name in _HELPERS:
-        func = globals()[name]
-        globals()[name] = jit(getattr(func, "py_func", func))
-    return jit(_fitness_rows)
-
-
-_JIT = None
-
-
-@cache
-def compiled_gradient():
-    """The compiled gradient kernel of :mod:`.kernel_gradient`, or ``None`` without numba."""
-    if compiled() is None:
-        return None
-    from dualarm_cli.trajectory import kernel_gradient as kg
-
-    for name in ("_penalty_partials", "_powers"):
-        func = getattr(kg, name)
-        setattr(kg, name, _JIT(getattr(func, "py_func", func)))
-    return _JIT(kg._value_gradient_rows)

@@ -2,9 +2,9 @@
 
 The eq (9) fitness (:mod:`.fitness`) and its exact gradient (:mod:`.adjoint`) call
 :func:`parts` and :func:`value_and_gradient`; they return ``None`` when the NumPy reference
-is to be used instead: ``DUALARM_KERNEL=numpy``, or numba not installed. The kernels are in
-:mod:`.kernel` (fitness, §3.1 eq 9) and :mod:`.kernel_gradient` (adjoint gradient); this
-module imports neither numba nor anything that does until the first evaluation.
+is to be used instead (``DUALARM_KERNEL=numpy``). The kernels are in :mod:`.kernel`
+(fitness, §3.1 eq 9) and :mod:`.kernel_gradient` (adjoint gradient); this module imports
+them, and with them numba, on the first evaluation.
 """
 
 from __future__ import annotations
@@ -15,7 +15,6 @@ import numpy as np
 
 from dualarm_cli.errors import DualarmError
 from dualarm_cli.runtime.kernel_switch import use_numba
-from dualarm_cli.trajectory import kernel
 from dualarm_cli.trajectory.bspline import GAUSS_WEIGHTS, K1
 
 
@@ -77,7 +76,7 @@ def parts(fit, intervals: np.ndarray) -> np.ndarray | None:
 
     Returns:
         The parts, or ``None`` when the NumPy reference is to be used instead
-        (``DUALARM_KERNEL=numpy``, or numba not installed).
+        (``DUALARM_KERNEL=numpy``).
 
     Raises:
         DualarmError: on a wrong shape, an interval that is not a finite number > 0, or
@@ -85,9 +84,8 @@ def parts(fit, intervals: np.ndarray) -> np.ndarray | None:
     """
     if not use_numba():
         return None
-    compiled = kernel.compiled()
-    if compiled is None:
-        return None
+    from dualarm_cli.trajectory.kernel import _fitness_rows  # imports numba
+
     h = np.ascontiguousarray(intervals, dtype=float)
     if h.ndim == 1:
         h = h[None]
@@ -97,7 +95,7 @@ def parts(fit, intervals: np.ndarray) -> np.ndarray | None:
         )
     k = fit.kernel_inputs
     out = np.empty((5, len(h)))
-    if compiled(h, k.q, k.tables, k.scalars, k.program, out):
+    if _fitness_rows(h, k.q, k.tables, k.scalars, k.program, out):
         raise DualarmError(
             "every time interval must be a finite number > 0 s (or the spline system "
             "is not positive definite)"
@@ -114,12 +112,11 @@ def value_and_gradient(fit, intervals: np.ndarray):
     """
     if not use_numba():
         return None
-    compiled = kernel.compiled_gradient()
-    if compiled is None:
-        return None
+    from dualarm_cli.trajectory.kernel_gradient import _value_gradient_rows  # imports numba
+
     h = np.atleast_2d(np.ascontiguousarray(intervals, dtype=float))
     value = parts(fit, h)[0]  # checks the intervals; the value is the fitness's own
     k = fit.kernel_inputs
     grad = np.empty(h.shape)
-    compiled(h, k.q, k.tables, k.scalars, k.program, grad)
+    _value_gradient_rows(h, k.q, k.tables, k.scalars, k.program, grad)
     return value, grad

@@ -1,7 +1,7 @@
 """The knot system of the compiled fitness: assembly, banded Cholesky and solve (§3.1).
 
-Plain Python written for numba, compiled by :func:`.kernel.compiled` (it runs uncompiled
-too, slowly). One interval vector's clamped quintic spline has the knot velocities and
+Plain Python compiled by :func:`dualarm_cli.runtime.jit.kernel` (the plain functions stay
+at ``.py_func``). One interval vector's clamped quintic spline has the knot velocities and
 accelerations as unknowns (``v_1, a_1, v_2, a_2, …``): a symmetric positive definite
 block-tridiagonal system with 2×2 blocks, i.e. a band of half-width 3, assembled from the
 unit-piece jerk stiffness as :func:`.bspline.assemble` does, factored ``A = Uᵀ U`` with the
@@ -15,10 +15,10 @@ from __future__ import annotations
 
 import numpy as np
 
-#: Compiled in this order (a function's callees first).
-HELPERS = ("_forward3", "_backward3", "_assemble", "_cholesky", "_solve")
+from dualarm_cli.runtime.jit import kernel
 
 
+@kernel
 def _assemble(hb, q, K1, inv_h, ab, y):  # pragma: no cover
     """Band (4, N) and right-hand sides (N, J) of the knot system, as :func:`.bspline.assemble`.
 
@@ -57,6 +57,7 @@ def _assemble(hb, q, K1, inv_h, ab, y):  # pragma: no cover
             y[c, j] = -(k50 * inv_h[2, i] * d0 + k40 * inv_h[2, i + 1] * d1)
 
 
+@kernel
 def _cholesky(ab, dinv):  # pragma: no cover
     """In-place upper banded Cholesky; False if not positive definite.
 
@@ -100,6 +101,7 @@ def _cholesky(ab, dinv):  # pragma: no cover
     return True
 
 
+@kernel
 def _solve(ab, dinv, y):  # pragma: no cover
     """``Uᵀ U x = y`` in place for every column of y (N, J).
 
@@ -132,6 +134,7 @@ def _solve(ab, dinv, y):  # pragma: no cover
             _backward3(ab, dinv, y, j0, min(j0 + 1, J - 1), min(j0 + 2, J - 1))
 
 
+@kernel
 def _forward3(ab, dinv, y, ja, jb, jc):  # pragma: no cover
     """Forward sweep from unknown 3 on for columns ja, jb, jc (repeated when J is not a
     multiple of 3: each column reads its inputs before any is written, so a repeat
@@ -158,6 +161,7 @@ def _forward3(ab, dinv, y, ja, jb, jc):  # pragma: no cover
         y[jj, ja], y[jj, jb], y[jj, jc] = a1, b1, c1
 
 
+@kernel
 def _backward3(ab, dinv, y, ja, jb, jc):  # pragma: no cover
     """Backward sweep below the last three unknowns for columns ja, jb, jc."""
     N = y.shape[0]

@@ -6,13 +6,15 @@ solve for the knot unknowns, then per piece and joint the penalties' partials wi
 respect to the piece vector ``u = (q_i, q_i+1, v_i, v_i+1, a_i, a_i+1)`` and to ``h_i``,
 the envelope term ``uᵀ K′(h_i) u`` of the jerk integral, one more solve with the same
 factor for the adjoint ``λ = K⁻¹ ∂P/∂y``, and ``df/dh_i``. Compiled by
-:func:`.kernel.compiled_gradient`; numba is imported there, not here.
+:func:`dualarm_cli.runtime.jit.kernel`; :mod:`.kernel_api` imports this module on the first
+gradient.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from dualarm_cli.runtime.jit import kernel
 from dualarm_cli.trajectory import kernel as _k
 
 #: Power of h in each Hermite coordinate (q, q, v, v, a, a), as bspline.POWERS.
@@ -21,6 +23,7 @@ _POWERS = (0, 0, 1, 1, 2, 2)
 _DKU_COORDS = (2, 4, 3, 5)
 
 
+@kernel
 def _penalty_partials(u, hp, dhp, basis, limit, weight, gb, dP_du):  # pragma: no cover
     """Adds ``weight ·`` ∂P/∂u (6,) of one piece and joint to ``dP_du`` and returns
     ``weight ·`` ∂P/∂h (explicit part), for P = Σ_k max(|x_k| − limit, 0)² with
@@ -43,6 +46,7 @@ def _penalty_partials(u, hp, dhp, basis, limit, weight, gb, dP_du):  # pragma: n
     return weight * dh
 
 
+@kernel
 def _powers(hi, order, hp, dhp):  # pragma: no cover
     """h^e and e h^(e − 1) for e = POWERS − order, by multiplication (no pow calls)."""
     inv = 1.0 / hi
@@ -55,6 +59,7 @@ def _powers(hi, order, hp, dhp):  # pragma: no cover
         dhp[m] = e * p * inv
 
 
+@kernel
 def _value_gradient_rows(h, q, tables, scalars, program, grad):  # pragma: no cover
     """df/dh (B, n) [1/s] of every row of ``h`` (B, n) into ``grad``; arguments as
     :func:`.kernel._fitness_rows` (the rows' intervals must be finite and > 0)."""
