@@ -210,3 +210,28 @@ def test_ik_toward_a_pose_beyond_a_joint_limit_stays_within_the_limits():
     q0[6] = upper[6] - 0.05  # start just inside, where the shortest way is out
     res = solve_ik(arm, arm.fk(q_beyond), q0, IKSettings(max_iterations=60))
     assert np.all(res.q >= lower) and np.all(res.q <= upper), res.q - upper
+
+
+def test_the_box_share_inertia_is_the_point_cloud_inertia_in_the_flange_axes():
+    """``half_at_centre`` turns the box's inertia into the flange's axes, ``R I Rᵀ``: checked
+    against the inertia of point masses summed directly in flange axes (a transposed
+    rotation gives a different matrix for a box that is not a cube)."""
+    from scipy.spatial.transform import Rotation
+
+    from dualarm_cli.robot.payload import box_share
+
+    rng = np.random.default_rng(7)
+    r_box = rng.normal(size=(200, 3)) * np.array([0.2, 0.1, 0.05])  # box axes [m]
+    r_box -= r_box.mean(axis=0)
+    m_point = 10.0 / len(r_box)
+
+    def inertia(r):
+        return m_point * sum(np.dot(p, p) * np.eye(3) - np.outer(p, p) for p in r)
+
+    R = Rotation.from_euler("xyz", [0.4, -0.7, 1.1]).as_matrix()
+    T_flange_box = np.eye(4)
+    T_flange_box[:3, :3], T_flange_box[:3, 3] = R, [0.0, 0.0, 0.15]
+    share = box_share("half_at_centre", 10.0, T_flange_box, inertia(r_box))
+    r_flange = r_box @ R.T  # the same points, their coordinates in flange axes
+    np.testing.assert_allclose(share.inertia_in_flange_kgm2, 0.5 * inertia(r_flange), atol=1e-12)
+    np.testing.assert_allclose(share.com_in_flange_m, [0.0, 0.0, 0.15])

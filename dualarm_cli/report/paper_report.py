@@ -18,6 +18,7 @@ import pandas as pd
 
 from dualarm_cli import paper
 from dualarm_cli.errors import DualarmError
+from dualarm_cli.report.doc_blocks import sync_doc_blocks
 from dualarm_cli.report.provenance import provenance
 from dualarm_cli.report.verdicts import PARTLY, WITHIN, Verdict, markdown, verdicts
 from dualarm_cli.runtime.files import atomic_write_text, markdown_table, replace_between_markers
@@ -375,13 +376,15 @@ README_BEGIN, README_END = "<!-- verdicts:begin -->", "<!-- verdicts:end -->"
 
 
 def sync_readme(root: Path, rows) -> Path | None:
-    """Rewrites the README's verdict table when ``root`` is the project's ``results/``."""
+    """Rewrites the README's verdict table, and every results block of the docs
+    (:mod:`.doc_blocks`), when ``root`` is the project's ``results/``."""
     from dualarm_cli.config.resources import PACKAGE_DIR
 
     project = PACKAGE_DIR.parent
     readme = project / "README.md"
     if root.resolve() != (project / "results").resolve():
         return None
+    sync_doc_blocks(project, root)
     return (
         readme
         if replace_between_markers(readme, README_BEGIN, README_END, markdown(rows))
