@@ -6,7 +6,7 @@ trajectory: ../configs/trajectory.yaml  # fitness; only used when optimizing on 
 optimizer:                              # only used when motion.intervals_csv is null: the
   algorithm: improved                   # improved GA, scheme 3, minimizing Newton step; seed 0,
   scheme: 3                             # best of 3 trials = the best of Table 2 ("scheme 3
-  newton_mode: minimize                 # (minimize)", test 3), optimize's best overall
+  newton_mode: minimize                 # (minimize)"), optimize's best overall
 motion:
   intervals_csv: results/optimize/table2/best_intervals.csv  # optimize's best; null: on the spot
   optimize_trials: 3

@@ -53,3 +53,21 @@ def test_a_block_naming_no_file_of_the_results_is_an_error_naming_the_page(tmp_p
     page.write_text(page.read_text().replace("t/table.md", name))
     with pytest.raises(DualarmError, match=r"page\.md: block names"):
         stale_blocks(project, project / "results")
+
+
+def _anchors(page: Path) -> set[str]:
+    """GitHub's anchors of a page's headings: lower case, punctuation dropped, spaces '-'."""
+    import re
+
+    heads = [ln.lstrip("#").strip() for ln in page.read_text().splitlines() if ln.startswith("#")]
+    return {re.sub(r"[^\w\- ]", "", h.lower()).replace(" ", "-") for h in heads}
+
+
+def test_every_verdict_row_links_to_a_section_that_exists():
+    import pandas as pd
+
+    links = pd.read_csv(ROOT / "results" / "verdicts.csv")["docs"].dropna()
+    assert len(links) and all("#" in link for link in links), list(links)
+    for link in set(links):
+        page, _, anchor = link.partition("#")
+        assert anchor in _anchors(ROOT / page), f"{link}: no such heading in {page}"

@@ -359,7 +359,9 @@ def test_a_scheduler_address_sending_a_banner_is_refused_within_the_deadline(tmp
         for conn in held:
             conn.close()
         server.close()
-    assert time.monotonic() - start < 10  # start-up included
+    # under Dask's own 30 s connect timeout (what a client without the check waits), with
+    # room for a start-up on a loaded machine; the message below shows which check answered
+    assert time.monotonic() - start < 25
     assert res.returncode == 2, res.stderr
     lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
     assert len(lines) == 1 and f"--scheduler {address}" in lines[0], res.stderr

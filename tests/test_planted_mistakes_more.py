@@ -6,6 +6,8 @@ loop), never imported from the module under test.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
@@ -235,3 +237,58 @@ def test_the_box_share_inertia_is_the_point_cloud_inertia_in_the_flange_axes():
     r_flange = r_box @ R.T  # the same points, their coordinates in flange axes
     np.testing.assert_allclose(share.inertia_in_flange_kgm2, 0.5 * inertia(r_flange), atol=1e-12)
     np.testing.assert_allclose(share.com_in_flange_m, [0.0, 0.0, 0.15])
+
+
+def test_best_half_targets_the_rows_of_lowest_fitness(monkeypatch):
+    """``individual_targets=best_half`` runs Newton on the ⌈N/2⌉ rows of *lowest* f: every
+    pass is handed exactly those values, recorded against the whole population offered to
+    the tracker right after (a pass that changes nothing leaves f as it was)."""
+    import importlib
+
+    from dualarm_cli.optimize.params import GAParams
+    from dualarm_cli.optimize.result import BestTracker, Bounds
+
+    esga_module = importlib.import_module("dualarm_cli.optimize.esga")  # the module
+    events = []  # ("newton", f of the rows handed) and ("offer", f of the population)
+
+    def no_step(F, pop, f, *args, **kwargs):
+        events.append(("newton", np.sort(f)))
+        return pop, f
+
+    class Recording(BestTracker):
+        def offer(self, pop, f):
+            events.append(("offer", np.sort(f)))
+            return super().offer(pop, f)
+
+    monkeypatch.setattr(esga_module, "newton_pass", no_step)
+    monkeypatch.setattr(esga_module, "BestTracker", Recording)
+
+    def fitness(x):
+        return np.atleast_2d(x).sum(axis=1) ** 2
+
+    cfg = GAParams(population_size=9, generations=3, individual_targets="best_half")
+    esga_module.improved(fitness, Bounds.uniform(4, 0.1, 1.0), cfg, np.random.default_rng(3))
+    passes = [i for i, (kind, _) in enumerate(events) if kind == "newton"]
+    assert len(passes) == 12  # steps 2, 4, 6, 8 of 3 generations
+    for i in passes:
+        (_, sub), (kind, whole) = events[i], events[i + 1]  # the local step's own offer
+        assert kind == "offer"
+        np.testing.assert_array_equal(sub, whole[: math.ceil(len(whole) / 2)])
+
+
+def test_the_load_share_rises_as_3x2_minus_2x3_with_no_kink_at_either_end():
+    """σ of the load ramp, against the cubic written out and its zero end slopes by finite
+    differences (a ramp with a kink would jolt the arms when the box's weight is taken)."""
+    from dualarm_cli.control.load_ramp import load_share
+
+    t = np.linspace(-0.5, 2.5, 301)  # the ramp from 0.5 s to 1.5 s, and beyond on each side
+    x = np.clip(t - 0.5, 0.0, 1.0)
+    np.testing.assert_allclose(load_share(t, 0.5, 1.0), 3 * x**2 - 2 * x**3, atol=1e-15)
+    d = 1e-6
+    for t_end in (0.5, 1.5):
+        for side in (-1.0, 1.0):
+            slope = (
+                load_share(np.array([t_end + side * d]), 0.5, 1.0)[0]
+                - load_share(np.array([t_end]), 0.5, 1.0)[0]
+            ) / (side * d)
+            assert abs(slope) < 1e-5, (t_end, side, slope)

@@ -29,11 +29,20 @@ CONSTANT_ROWS = ("k2", "neg_kf", "k3", "k4", "k3_dt", "k4_dt", "decay", "barrier
 #: Rows of the time table, (n, len, dof): θd, θ̇d, k1 + s, k_a, k_b.
 TIME_ROWS = ("q_d", "dq_d", "c", "ka", "kb")
 
+# Row indices and law codes by name; module-level ints, which numba compiles as constants.
+K2, NEG_KF, K3, K4, K3_DT, K4_DT, DECAY, BARRIER_GAIN = (
+    CONSTANT_ROWS.index(r) for r in CONSTANT_ROWS
+)
+Q_D, DQ_D, C, KA, KB = (TIME_ROWS.index(r) for r in TIME_ROWS)
+SIGMA, INTEGRAL, PD_TERMS, NO_LAW = (
+    LAW_CODES[n] for n in ("sigma", "integral", "pd_terms", "none")
+)
+
 
 def blf_step(k, q, dq, table, consts, state, gravity, p, law, xi_max):  # pragma: no cover
     """Eq (21) at step ``k``; writes τ into ``state[0]`` and steps v̂ in ``state[1]``.
 
-    Plain Python written for numba (it runs uncompiled too, slowly).
+    Plain Python, compiled by :func:`compiled`; run as it is on the reference path.
 
     Args:
         k: Control step. q, dq: Measured joints [rad], [rad/s] (dof,).
@@ -45,11 +54,11 @@ def blf_step(k, q, dq, table, consts, state, gravity, p, law, xi_max):  # pragma
     """
     row = table[k]
     for j in range(q.shape[0]):
-        e1 = q[j] - row[0, j]
-        de1 = dq[j] - row[1, j]
-        e2 = row[2, j] * e1
+        e1 = q[j] - row[Q_D, j]
+        de1 = dq[j] - row[DQ_D, j]
+        e2 = row[C, j] * e1
         e2 += de1  # e2 = θ̇ − α = ė1 + (k1 + s) e1
-        kk = row[4, j] if e1 > 0.0 else row[3, j]  # h of eq (16)
+        kk = row[KB, j] if e1 > 0.0 else row[KA, j]  # h of eq (16)
         xi = e1 / kk
         if xi > xi_max:  # NaN passes through, as np.minimum/np.maximum let it
             xi = xi_max
@@ -59,24 +68,24 @@ def blf_step(k, q, dq, table, consts, state, gravity, p, law, xi_max):  # pragma
             A = xi / ((1.0 - xi * xi) * kk)
         else:
             A = xi ** (2 * p - 1) / ((1.0 - xi ** (2 * p)) * kk)
-        if consts[7, j] != 1.0:
-            A *= consts[7, j]
-        bracket = consts[0, j] * e2
+        if consts[BARRIER_GAIN, j] != 1.0:
+            A *= consts[BARRIER_GAIN, j]
+        bracket = consts[K2, j] * e2
         bracket += A  # K2 e2 + c_b A
         v = state[1, j]
-        if law == 2:  # pd_terms: + k3 e1 + k4 ė1, no state
-            bracket += consts[2, j] * e1
-            bracket += consts[3, j] * de1
-        elif law != 3:
+        if law == PD_TERMS:  # pd_terms: + k3 e1 + k4 ė1, no state
+            bracket += consts[K3, j] * e1
+            bracket += consts[K4, j] * de1
+        elif law != NO_LAW:
             bracket += v
-            if law == 0:  # sigma: v̂ ← v̂ (1 − k4 dt) + k3 dt e2
-                v *= consts[6, j]
-                v += consts[4, j] * e2
+            if law == SIGMA:  # sigma: v̂ ← v̂ (1 − k4 dt) + k3 dt e2
+                v *= consts[DECAY, j]
+                v += consts[K3_DT, j] * e2
             else:  # integral: v̂ ← v̂ + k3 dt e1 + k4 dt ė1
-                v += consts[4, j] * e1
-                v += consts[5, j] * de1
+                v += consts[K3_DT, j] * e1
+                v += consts[K4_DT, j] * de1
             state[1, j] = v
-        state[0, j] = bracket * consts[1, j] + gravity[j]
+        state[0, j] = bracket * consts[NEG_KF, j] + gravity[j]
 
 
 @cache

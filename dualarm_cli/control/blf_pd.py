@@ -217,39 +217,25 @@ class BLFController:
         self._q_d, self._dq_d = reference.q, reference.dq
         self._ka, self._kb = bounds.ka, bounds.kb
         self._c = g.k1 + barrier_rate(bounds.ka, bounds.kb, bounds.dka, bounds.dkb, g.beta)
-        self._kernel = blf_kernel.compiled() if use_numba() else None
+        # the compiled step, or the same function as plain Python (the reference path)
+        self._numba = use_numba()
+        self._kernel = blf_kernel.compiled() if self._numba else blf_kernel.blf_step
         # τ and v̂ share one (2, dof) buffer: the compiled step takes few arguments, each
         # array argument costing a fraction of a microsecond to unbox
         self._state = np.zeros((2, n))
         self._tau, self.v_hat = self._state[0], self._state[1]
         self._zero_gravity = np.zeros(n)
-        if self._kernel is not None:
-            self._table = blf_kernel.time_table(self._q_d, self._dq_d, self._c, self._ka, self._kb)
-            self._consts = blf_kernel.constants(g, self.dt)
-            self._law = blf_kernel.LAW_CODES[g.adaptive_law]
-            self._p, self._xi_max = int(g.p), float(g.xi_max)
-            return
-        self._e1, self._de1, self._e2, self._k, self._xi, self._tmp = (
-            np.empty(n) for _ in range(6)
-        )
-        self._pos = np.empty(n, bool)
-        # Every per-step operand is an array: numpy's array-array ufuncs are the cheapest.
-        self._zero, self._one = np.zeros(n), np.ones(n)
-        self._xi_hi, self._xi_lo = np.full(n, g.xi_max), np.full(n, -g.xi_max)
-        self._k2, self._neg_kf = np.broadcast_to(g.k2, n).astype(float), -np.asarray(g.kf, float)
-        self._cb = np.full(n, g.barrier_gain)
-        self._k3, self._k4 = np.full(n, g.k3), np.full(n, g.k4)
-        self._k3_dt, self._decay = np.full(n, g.k3 * dt), np.full(n, 1.0 - g.k4 * dt)
-        self._k4_dt = np.full(n, g.k4 * dt)
+        self._table = blf_kernel.time_table(self._q_d, self._dq_d, self._c, self._ka, self._kb)
+        self._consts = blf_kernel.constants(g, self.dt)
+        self._law = blf_kernel.LAW_CODES[g.adaptive_law]
+        self._p, self._xi_max = int(g.p), float(g.xi_max)
 
     @property
     def backend(self) -> str:
         """``numba`` (the compiled step) or ``numpy`` (the reference), as chosen at start."""
-        return "numpy" if getattr(self, "_kernel", None) is None else "numba"
+        return "numba" if getattr(self, "_numba", True) else "numpy"
 
     def torque(self, k: int, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
-        if self._kernel is None:
-            return self._torque_numpy(k, q, dq)
         gravity = self.gravity  # read each step: the load estimator swaps it mid-run
         g = (
             self._zero_gravity
@@ -260,64 +246,3 @@ class BLFController:
             k, q, dq, self._table, self._consts, self._state, g, self._p, self._law, self._xi_max
         )
         return self._tau
-
-    def _torque_numpy(self, k: int, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
-        """The NumPy reference of the compiled step (same operations, same order)."""
-        g, e1, de1, e2, kk, xi, tmp, tau = (
-            self.gains,
-            self._e1,
-            self._de1,
-            self._e2,
-            self._k,
-            self._xi,
-            self._tmp,
-            self._tau,
-        )
-        np.subtract(q, self._q_d[k], out=e1)
-        np.subtract(dq, self._dq_d[k], out=de1)
-        np.multiply(self._c[k], e1, out=e2)
-        e2 += de1  # e2 = θ̇ − α = ė1 + (k1 + s) e1
-        np.greater(e1, self._zero, out=self._pos)  # h of eq (16)
-        np.copyto(kk, self._ka[k])
-        np.copyto(kk, self._kb[k], where=self._pos)
-        np.divide(e1, kk, out=xi)
-        np.minimum(xi, self._xi_hi, out=xi)
-        np.maximum(xi, self._xi_lo, out=xi)
-        if g.p == 1:  # A = ξ^(2p−1) / (k (1 − ξ^2p))
-            np.multiply(xi, xi, out=tmp)
-        else:
-            np.power(xi, 2 * g.p, out=tmp)
-        np.subtract(self._one, tmp, out=tmp)
-        tmp *= kk
-        np.divide(xi if g.p == 1 else np.power(xi, 2 * g.p - 1), tmp, out=tmp)
-        if g.barrier_gain != 1.0:
-            tmp *= self._cb
-        np.multiply(self._k2, e2, out=tau)
-        tau += tmp  # K2 e2 + c_b A
-        self._adapt(tau, e1, de1, e2, tmp)
-        tau *= self._neg_kf
-        if self.gravity is not None:
-            tau += pin.computeGeneralizedGravity(self.gravity.model, self.gravity.data, q)
-        return tau
-
-    def _adapt(self, bracket: np.ndarray, e1, de1, e2, tmp) -> None:
-        """Adds the adaptive (or PD) term to the bracket, then steps v̂ by explicit Euler."""
-        law, v = self.gains.adaptive_law, self.v_hat
-        if law == "none":
-            return
-        if law == "pd_terms":  # + k3 e1 + k4 ė1, no state
-            np.multiply(self._k3, e1, out=tmp)
-            bracket += tmp
-            np.multiply(self._k4, de1, out=tmp)
-            bracket += tmp
-            return
-        bracket += v
-        if law == "sigma":  # v̂ ← v̂ + dt (k3 e2 − k4 v̂)
-            v *= self._decay
-            np.multiply(self._k3_dt, e2, out=tmp)
-            v += tmp
-        else:  # v̂ ← v̂ + dt (k3 e1 + k4 ė1)
-            np.multiply(self._k3_dt, e1, out=tmp)
-            v += tmp
-            np.multiply(self._k4_dt, de1, out=tmp)
-            v += tmp

@@ -83,7 +83,7 @@ def fitness_rows(root: Path, table: str) -> list[Verdict]:
     runs = paper.TABLE1_RUNS if table == "table1" else paper.TABLE2_RUNS
     label = "Table 1" if table == "table1" else "Table 2"
     df = _csv(root / "optimize" / table / f"{table}.csv")
-    docs = "docs/optimize.md"
+    docs = f"docs/optimize.md#{label.lower().replace(' ', '-')}"
     med = df.groupby("run")["best_fitness"].median() if df is not None else pd.Series(dtype=float)
     rows = []
     for run in runs:
@@ -133,7 +133,7 @@ def fitness_rows(root: Path, table: str) -> list[Verdict]:
 def control_rows(root: Path) -> list[Verdict]:
     """Figure 8: PD errors 'far larger' than the proposed law's (named runs)."""
     s = _json(root / "control" / "summary.json")
-    docs = "docs/control.md"
+    docs = "docs/control.md#6-versus-the-papers-figure-8"
     if not s or "runs" not in s:
         return [
             Verdict(
@@ -187,7 +187,7 @@ def transport_rows(root: Path) -> list[Verdict]:
     """Each error bound of §6 per arm of the proposed run, and the 10 kg lift."""
     claims = _csv(root / "transport" / "claims.csv")
     s = _json(root / "transport" / "summary.json") or {}
-    docs = "docs/transport.md"
+    docs = "docs/transport.md#against-the-papers-claims"
     prop = s.get("proposed_run", "blf")
     t = paper.TRANSPORT
     bounds = [
@@ -237,7 +237,7 @@ def transport_rows(root: Path) -> list[Verdict]:
             f"{lift:g} m",
             MISSING if rise is None else f"{_fmt(rise, 4)} m, tilt {_fmt(tilt, 2)}°",
             MISSING if rise is None else ("yes" if all(ok) else "no"),
-            docs,
+            "docs/transport.md#against-our-own-box-targets",
         )
     )
     return rows
@@ -263,7 +263,7 @@ def speed_rows(root: Path) -> list[Verdict]:
             f"Gazebo {lo:g}–{hi:g}× real time",
             ours,
             holds,
-            "docs/transport.md",
+            "docs/transport.md#8-speed",
         )
     ]
 
@@ -287,7 +287,7 @@ def beyond_rows(root: Path) -> list[Verdict]:
                 f"in {len(wins)} of {len(cases)} cases; nominal max |e1| "
                 f"{_fmt(e_fair, 3)} vs {_fmt(e_pd, 3)} rad",
                 "yes" if cases and len(wins) == len(cases) else ("partly" if wins else "no"),
-                "docs/control.md",
+                "docs/control.md#7-the-law-at-the-tuned-pds-gains-fair-gains",
             )
         )
     t = (_json(root / "transport" / "summary.json") or {}).get("unknown_box") or {}
@@ -302,7 +302,7 @@ def beyond_rows(root: Path) -> list[Verdict]:
                 "yes"
                 if meets and all(meets.values())
                 else ("partly" if any(meets.values()) else "no"),
-                "docs/transport.md",
+                "docs/transport.md#6-the-box-weighed-its-mass-unknown-to-the-controllers",
             )
         )
     fast = (_json(root / "transport_fastest" / "summary.json") or {}).get("lift_vs_paper")
@@ -315,7 +315,7 @@ def beyond_rows(root: Path) -> list[Verdict]:
                 f"{_fmt(fast.get('motion_time_s'))} s; within the bounds: "
                 + (", ".join(ok) if ok else "no run"),
                 "yes" if fast.get("lifts_faster_than_paper_within_bounds") else "no",
-                "docs/transport.md",
+                "docs/transport.md#7-the-fastest-lift",
             )
         )
     return rows
@@ -344,7 +344,7 @@ def readings_rows(root: Path) -> list[Verdict]:
                 paper_text,
                 ours,
                 "yes" if v.reproduces else "no",
-                "docs/optimize.md",
+                "docs/optimize.md#readings-of-3233",
             )
         )
     return rows
@@ -368,7 +368,8 @@ def markdown(rows: list[Verdict], docs_prefix: str = "") -> str:
     """The verdict table as Markdown; ``docs_prefix`` makes the links relative to a file."""
     lines = ["| claim | paper | ours | holds | why |", "|---|---|---|---|---|"]
     for r in rows:
-        link = f"[{r.docs}]({docs_prefix}{r.docs})" if r.docs else ""
+        page = r.docs.partition("#")[0]  # the page as the text, the link to its section
+        link = f"[{page}]({docs_prefix}{r.docs})" if r.docs else ""
         cells = [c.replace("|", "\\|") for c in (r.claim, r.paper, r.ours)]
         lines.append(f"| {cells[0]} | {cells[1]} | {cells[2]} | **{r.holds}** | {link} |")
     return "\n".join(lines) + "\n"

@@ -1,9 +1,9 @@
 """The closed loop's per-step work: checks, measurement, control, actuation (paper §6).
 
-:func:`dualarm_cli.sim.runner.simulate` prepares one :class:`Slot` per task and runs one of
-two loops: :func:`loop_compiled` (the checks and logging of each step in
-:mod:`.step_kernel`, default) or :func:`loop_numpy` (the same in NumPy, the reference,
-``DUALARM_KERNEL=numpy``). Both give bit-identical logs. A failed check raises
+:func:`dualarm_cli.sim.runner.simulate` prepares one :class:`Slot` per task and runs
+:func:`control_loop`: the checks and logging of each step are the two functions of
+:mod:`.step_kernel`, compiled (the default) or run as plain Python (``DUALARM_KERNEL=numpy``,
+the reference); both give bit-identical logs. A failed check raises
 :class:`CheckFailedError` carrying the step; the runner turns it into its ``BlowUpError``.
 """
 
@@ -58,7 +58,7 @@ class Slot:
         # one (n, 3, w) log and one (n, 2, w) band: the compiled step takes few arguments
         self.log = np.zeros((n, 3, w))
         self.log_q, self.log_dq, self.log_tau = self.log[:, 0], self.log[:, 1], self.log[:, 2]
-        self.m1, self.m2, self.qm, self.dqm = (np.empty(w) for _ in range(4))
+        self.qm, self.dqm = np.empty(w), np.empty(w)
         stop = task.stop_at_barrier
         barrier = getattr(task.controller, "uses_barrier", False)
         self.stop_barrier = barrier if stop is None else stop
@@ -71,7 +71,6 @@ class Slot:
             q_d = task.reference.q[:n]
             np.maximum(self.band[:, 0], q_d - task.bounds.ka[:n], out=self.band[:, 0])
             np.minimum(self.band[:, 1], q_d + task.bounds.kb[:n], out=self.band[:, 1])
-        self.lo, self.hi = self.band[:, 0], self.band[:, 1]
         self.limits = np.stack([self.tau_lo, self.tau_hi]).astype(float)
         self.noise_q = None if task.noise is None else task.noise.q
         self.noise_dq = None if task.noise is None else task.noise.dq
@@ -87,14 +86,15 @@ class CheckFailedError(Exception):
         self.k = 0  # the failing control step, set by the loop
 
 
-def loop_compiled(
+def control_loop(
     model, data, slots, n, sub, kernels, warn, on_step, on_step_every, progress, progress_every
 ) -> None:
-    """The control loop with the compiled checks and logging (:mod:`.step_kernel`).
+    """The control loop: per step and slot, check and log the state, control, clip, step.
 
     Args:
         model, data: The scene. slots: One :class:`Slot` per task. n: Control steps.
-        sub: Physics steps per control step. kernels: :func:`.step_kernel.compiled`.
+        sub: Physics steps per control step. kernels: :func:`.step_kernel.compiled`
+            or :func:`.step_kernel.reference`.
         warn: ``(counts, i0, i1, i2, total0)``: MuJoCo's warning counts (a view), the
             indices of :data:`BAD_STATE` and their sum before the run.
         on_step, on_step_every, progress, progress_every: As for ``simulate``.
@@ -138,7 +138,7 @@ def loop_compiled(
 
 
 def _actuate(s: Slot, k: int, clip) -> None:
-    """Measure, control, log and clip one slot at step k (compiled path)."""
+    """Measure, control, log and clip one slot at step k."""
     if s.noise_q is None:
         tau = s.torque(k, s.q, s.dq)
     else:
@@ -156,61 +156,6 @@ def _actuate(s: Slot, k: int, clip) -> None:
     if j == SIZE_MISMATCH:
         raise ModelError(f"task {s.name!r}: the logs or torque limits do not fit the slot")
     if j >= 0:
-        raise CheckFailedError("nan", s, j, "controller returned a non-finite torque")
-    if s.disturbance is not None:
-        s.qfrc[:] = s.disturbance[k]
-
-
-def loop_numpy(
-    model, data, slots, n, sub, kernels, warn, on_step, on_step_every, progress, progress_every
-) -> None:
-    """The control loop in NumPy (``DUALARM_KERNEL=numpy``): the reference.
-
-    Same arguments as :func:`loop_compiled` (``kernels`` unused); bit-identical logs.
-    """
-    counts, w0, w1, w2, warn0 = warn
-    k = 0
-    try:
-        for k in range(n):
-            for s in slots:  # every slot's state is logged before any check can fail
-                s.log_q[k] = s.q
-                s.log_dq[k] = s.dq
-            for s in slots:
-                _control_step(s, k)
-            for _ in range(sub):
-                mujoco.mj_step(model, data)
-            if counts[w0] + counts[w1] + counts[w2] != warn0:
-                _raise_unstable(slots, data.warning)
-            if on_step is not None and on_step_every and k % on_step_every == 0:
-                on_step(k, data)
-            if progress is not None and k % progress_every == progress_every - 1:
-                progress()
-    except CheckFailedError as f:
-        f.k = k
-        raise
-
-
-def _control_step(s: Slot, k: int) -> None:
-    """Check, measure, control, actuate one slot at step k (NumPy reference path)."""
-    q, dq, m1 = s.q, s.dq, s.m1
-    np.subtract(s.hi[k], q, out=m1)
-    np.subtract(q, s.lo[k], out=s.m2)
-    np.minimum(m1, s.m2, out=m1)
-    if not (m1.min() > 0.0 and float(dq @ dq) < 1e30):
-        _raise_state(s, k)
-    if s.noise_q is None:
-        tau = s.torque(k, q, dq)
-    else:
-        np.add(q, s.noise_q[k], out=s.qm)
-        np.add(dq, s.noise_dq[k], out=s.dqm)
-        tau = s.torque(k, s.qm, s.dqm)
-    if not (type(tau) is np.ndarray and tau.dtype == np.float64 and tau.shape == s.ctrl.shape):
-        tau = _as_torque(s, k, tau)  # a (1,) array would broadcast into every joint
-    s.log_tau[k] = tau
-    np.minimum(tau, s.tau_hi, out=s.ctrl)  # clip to ctrlrange (np.clip is slower)
-    np.maximum(s.ctrl, s.tau_lo, out=s.ctrl)
-    if not float(s.ctrl @ s.ctrl) < 1e30:  # NaN survives the clip
-        j = int(np.argmax(~np.isfinite(s.ctrl)))
         raise CheckFailedError("nan", s, j, "controller returned a non-finite torque")
     if s.disturbance is not None:
         s.qfrc[:] = s.disturbance[k]

@@ -27,7 +27,7 @@ from dualarm_cli.errors import ModelError, SimulationError
 from dualarm_cli.runtime.kernel_switch import use_numba
 from dualarm_cli.runtime.mujoco_import import mujoco
 from dualarm_cli.sim import step_kernel
-from dualarm_cli.sim.loop import BAD_STATE, CheckFailedError, Slot, loop_compiled, loop_numpy
+from dualarm_cli.sim.loop import BAD_STATE, CheckFailedError, Slot, control_loop
 from dualarm_cli.sim.perturbations import SensorNoise
 from dualarm_cli.sim.scene import ArmSlot
 
@@ -193,15 +193,14 @@ def simulate(
     slots = [Slot(t, data, n, settings.joint_limit_margin_rad) for t in tasks]
     for s in slots:
         s.task.controller.start(s.task.reference, s.task.bounds, settings.control_dt_s)
-    kernels = step_kernel.compiled() if use_numba() else None
+    kernels = step_kernel.compiled() if use_numba() else step_kernel.reference()
     warn = data.warning.number  # a view: the counts MuJoCo raises on a bad state
     w0, w1, w2 = (int(w) for w in BAD_STATE)
     warn0 = int(warn[w0] + warn[w1] + warn[w2])
     t0 = data.time
-    loop = loop_numpy if kernels is None else loop_compiled
     started = time.perf_counter()
     try:
-        loop(
+        control_loop(
             model,
             data,
             slots,

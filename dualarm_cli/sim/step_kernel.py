@@ -98,7 +98,7 @@ def log_and_clip(k, tau, log, limits, ctrl):  # pragma: no cover
 
 
 class StepKernels(NamedTuple):
-    """The compiled :func:`log_and_check` and :func:`log_and_clip`."""
+    """:func:`log_and_check` and :func:`log_and_clip`, compiled or as plain Python."""
 
     log_and_check: object
     log_and_clip: object
@@ -111,3 +111,8 @@ def compiled() -> StepKernels:
     from dualarm_cli.runtime.jit import kernel
 
     return StepKernels(kernel(log_and_check), kernel(log_and_clip))
+
+
+def reference() -> StepKernels:
+    """Both functions as plain Python: the reference path (``DUALARM_KERNEL=numpy``)."""
+    return StepKernels(log_and_check, log_and_clip)

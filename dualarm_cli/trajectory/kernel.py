@@ -21,6 +21,15 @@ from __future__ import annotations
 import numpy as np
 
 from dualarm_cli.runtime.jit import kernel
+from dualarm_cli.trajectory.kernel_api import (
+    AMAX,
+    GAUSS0,
+    VMAX,
+    W_ACCELERATION,
+    W_JERK,
+    W_TIME,
+    W_VELOCITY,
+)
 from dualarm_cli.trajectory.kernel_band import _assemble, _cholesky, _solve
 
 
@@ -117,7 +126,7 @@ def _fitness_rows(h, q, tables, scalars, program, out):  # pragma: no cover
     K = (tables.shape[1] - 9) // 2
     Kmat = tables[:, :6]
     bv, ba, bj = tables[:, 6 : 6 + K], tables[:, 6 + K : 6 + 2 * K], tables[:, 6 + 2 * K :]
-    vmax, amax = scalars[0], scalars[1]
+    vmax, amax = scalars[VMAX], scalars[AMAX]
     N, R = 2 * (n - 1), n * J
     inv_h = np.empty((4, n))
     ab = np.empty((4, N))
@@ -173,7 +182,7 @@ def _fitness_rows(h, q, tables, scalars, program, out):  # pragma: no cover
         for g in range(3):
             b0, b1, b2 = bj[0, g], bj[1, g], bj[2, g]
             b3, b4, b5 = bj[3, g], bj[4, g], bj[5, g]
-            wg = scalars[6 + g]
+            wg = scalars[GAUSS0 + g]
             for r in range(R):
                 x = C[0, r] * b0 + C[1, r] * b1 + C[2, r] * b2
                 x = x + C[3, r] * b3 + C[4, r] * b4 + C[5, r] * b5
@@ -188,7 +197,7 @@ def _fitness_rows(h, q, tables, scalars, program, out):  # pragma: no cover
                 pa += acc_a[r]
             s2 += piece * hb[i]
         t_f = _pairwise_sum(hb, program, stack)
-        total = scalars[2] * (t_f * t_f) + scalars[3] * s2
-        total = total + scalars[4] * pv + scalars[5] * pa
+        total = scalars[W_TIME] * (t_f * t_f) + scalars[W_JERK] * s2
+        total = total + scalars[W_VELOCITY] * pv + scalars[W_ACCELERATION] * pa
         out[0, b], out[1, b], out[2, b], out[3, b], out[4, b] = total, t_f, s2, pv, pa
     return failed

@@ -47,6 +47,13 @@ class KernelInputs(NamedTuple):
     program: np.ndarray
 
 
+#: What :attr:`KernelInputs.scalars` holds, in order: the limits [rad/s, rad/s²], the
+#: weights of eq (9) and the three Gauss–Legendre weights of the jerk integral.
+SCALARS = ("vmax", "amax", "w_time", "w_jerk", "w_velocity", "w_acceleration", "g0", "g1", "g2")
+# Their indices by name (module-level ints: the kernels compile them as constants).
+VMAX, AMAX, W_TIME, W_JERK, W_VELOCITY, W_ACCELERATION, GAUSS0 = range(7)
+
+
 def inputs(q_moving: np.ndarray, basis: tuple[np.ndarray, ...], cfg) -> KernelInputs:
     """Kernel inputs from the moving waypoints (n + 1, J), the fitness's basis tables
     ``(bv, ba, bj)`` and its settings (limits and weights, read by attribute)."""

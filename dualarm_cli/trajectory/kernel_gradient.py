@@ -16,6 +16,14 @@ import numpy as np
 
 from dualarm_cli.runtime.jit import kernel
 from dualarm_cli.trajectory import kernel as _k
+from dualarm_cli.trajectory.kernel_api import (
+    AMAX,
+    VMAX,
+    W_ACCELERATION,
+    W_JERK,
+    W_TIME,
+    W_VELOCITY,
+)
 
 #: Power of h in each Hermite coordinate (q, q, v, v, a, a), as bspline.POWERS.
 _POWERS = (0, 0, 1, 1, 2, 2)
@@ -68,8 +76,9 @@ def _value_gradient_rows(h, q, tables, scalars, program, grad):  # pragma: no co
     K = (tables.shape[1] - 9) // 2
     K1 = tables[:, :6]
     bv, ba = tables[:, 6 : 6 + K], tables[:, 6 + K : 6 + 2 * K]
-    vmax, amax = scalars[0], scalars[1]
-    w_t, w_j, w_v, w_a = scalars[2], scalars[3], scalars[4], scalars[5]
+    vmax, amax = scalars[VMAX], scalars[AMAX]
+    w_t, w_j = scalars[W_TIME], scalars[W_JERK]
+    w_v, w_a = scalars[W_VELOCITY], scalars[W_ACCELERATION]
     N = 2 * (n - 1)
     inv_h = np.empty((4, n))
     ab = np.empty((4, N))
