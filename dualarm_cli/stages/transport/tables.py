@@ -51,8 +51,23 @@ def arm_errors(setup: TransportSetup, out: RunOutcome) -> dict[str, ArmErrors]:
     return result
 
 
-def _meets(value: float, bound: float, relation: str) -> bool:
+def meets(key: str, value: float) -> bool:
+    """Whether ``value`` meets the paper's claim :data:`PAPER_CLAIMS` ``[key]``."""
+    bound, relation = PAPER_CLAIMS[key]
     return bool(value < bound) if relation == "<" else bool(value <= bound)
+
+
+def claim_value(err: ArmErrors, key: str, window: np.ndarray | None = None) -> float:
+    """One arm's value of a Figure 10 claim (a :data:`PAPER_CLAIMS` key) over the steps
+    selected by ``window`` (n,) bool, or over the whole run."""
+    e1, e2 = (err.e1, err.e2) if window is None else (err.e1[window], err.e2[window])
+    if key == "max_abs_e1_rad":
+        return float(np.abs(e1).max())
+    if key == "max_abs_e2_rad_s":
+        return float(np.abs(e2).max())
+    if key == "mean_abs_e2_rad_s":
+        return float(np.abs(e2).mean(axis=0).max())
+    raise KeyError(f"{key!r} is not a claim; claims are: {', '.join(PAPER_CLAIMS)}")
 
 
 def arm_metrics(setup: TransportSetup, out: RunOutcome, side: str) -> dict[str, Any]:
@@ -60,18 +75,18 @@ def arm_metrics(setup: TransportSetup, out: RunOutcome, side: str) -> dict[str, 
     err = arm_errors(setup, out)[side]
     a, b = out.arms[side], setup.bounds[side]
     n, dt = len(a.q), setup.settings.control_dt_s
-    abs_e1, abs_e2 = np.abs(err.e1), np.abs(err.e2)
+    abs_e1 = np.abs(err.e1)
     rate = np.abs(np.diff(err.tau, axis=0)) / dt if n > 1 else np.zeros((1, NQ))
     t = out.t[1:] if n > 1 else out.t
     moving = (t >= setup.reference.motion_start_s) & (t <= setup.reference.motion_end_s)
     margin = barrier_margin(err.e1, b.ka[:n], b.kb[:n])
     peaks = np.abs(err.tau).max(axis=0)
     row: dict[str, Any] = {
-        "max_abs_e1_rad": float(abs_e1.max()),
+        "max_abs_e1_rad": claim_value(err, "max_abs_e1_rad"),
         "worst_joint_e1": int(abs_e1.max(axis=0).argmax()) + 1,
         "mean_abs_e1_rad": float(abs_e1.mean(axis=0).max()),
-        "max_abs_e2_rad_s": float(abs_e2.max()),
-        "mean_abs_e2_rad_s": float(abs_e2.mean(axis=0).max()),
+        "max_abs_e2_rad_s": claim_value(err, "max_abs_e2_rad_s"),
+        "mean_abs_e2_rad_s": claim_value(err, "mean_abs_e2_rad_s"),
         "min_barrier_margin_rad": float(margin.min()),
         "max_torque_rate_nm_s": float(rate.max()),
         "torque_rate_joint": int(rate.max(axis=0).argmax()) + 1,
@@ -129,7 +144,7 @@ def transport_table(
             for key, (bound, relation) in PAPER_CLAIMS.items():
                 row[key] = m.pop(key)
                 row[f"paper_{key}"] = f"{relation} {bound:g}"
-                row[f"meets_paper_{key}"] = _meets(row[key], bound, relation)
+                row[f"meets_paper_{key}"] = meets(key, row[key])
             row.update(m)
             row.update(box)
             row["real_time_factor"] = round(out.real_time_factor, 1)
@@ -183,7 +198,7 @@ def claims_table(setup: TransportSetup, outcomes: dict[str, RunOutcome]) -> pd.D
                         "quantity": key,
                         "ours": m[key],
                         "claim": f"{relation} {bound:g} (paper)",
-                        "met": _meets(m[key], bound, relation),
+                        "met": meets(key, m[key]),
                     }
                 )
         lift = box["box_height_change_m"]

@@ -21,7 +21,7 @@ from dualarm_cli.config.transport import TransportStageConfig
 from dualarm_cli.errors import ConfigError
 from dualarm_cli.runtime.pool import map_shared
 from dualarm_cli.sim.dual_scene import SIDES
-from dualarm_cli.stages.transport.tables import PAPER_CLAIMS, _meets, arm_metrics
+from dualarm_cli.stages.transport.tables import PAPER_CLAIMS, arm_metrics, meets
 from dualarm_cli.stages.transport.types import TransportSetup
 
 FIELD = "motion.trial_intervals_csv"
@@ -91,7 +91,7 @@ def _lift(shared: tuple[TransportSetup, Any], item: tuple[str, int, np.ndarray])
     rows = []
     for side in SIDES:
         m = arm_metrics(setup, out, side) if out.completed else {}
-        for key, (bound, relation) in PAPER_CLAIMS.items():
+        for key in PAPER_CLAIMS:
             value = m.get(key, float("nan"))
             rows.append(
                 {
@@ -100,7 +100,7 @@ def _lift(shared: tuple[TransportSetup, Any], item: tuple[str, int, np.ndarray])
                     "arm": side,
                     "quantity": key,
                     "ours": value,
-                    "met": bool(out.completed and _meets(value, bound, relation)),
+                    "met": bool(out.completed and meets(key, value)),
                     "status": "ok" if out.completed else "failed",
                 }
             )

@@ -26,6 +26,8 @@ from dualarm_cli.stages.transport.tables import (
     TILT_LIMIT_DEG,
     arm_errors,
     box_metrics,
+    claim_value,
+    meets,
     run_outcome,
 )
 from dualarm_cli.stages.transport.types import RunOutcome, TransportSetup
@@ -60,8 +62,8 @@ def lift_figures(setup: TransportSetup, out: RunOutcome) -> dict[str, Any]:
     row["meets"] = {
         "rise": bool(out.completed and abs(row["box_rise_m"] - LIFT_TARGET_M) <= LIFT_TOLERANCE_M),
         "tilt": bool(row["box_max_tilt_deg"] < TILT_LIMIT_DEG),
-        "e1_during_lift": bool(lift_e1 is not None and lift_e1 < E1_BOUND_RAD),
-        "e1_whole_run": bool(row["max_abs_e1_rad"] < E1_BOUND_RAD),
+        "e1_during_lift": lift_e1 is not None and meets("max_abs_e1_rad", lift_e1),
+        "e1_whole_run": meets("max_abs_e1_rad", row["max_abs_e1_rad"]),
     }
     return row
 
@@ -132,9 +134,9 @@ def lift_vs_paper(setup: TransportSetup, outcomes: dict[str, RunOutcome]) -> dic
         within = {k: False for k in PAPER_CLAIMS}
         if out.completed:
             lift = out.t >= setup.reference.motion_start_s
-            for key, (bound, relation) in PAPER_CLAIMS.items():
-                value = _claim_value(setup, out, key, lift)
-                within[key] = bool(value < bound if relation == "<" else value <= bound)
+            errs = arm_errors(setup, out).values()
+            for key in PAPER_CLAIMS:  # the worst arm
+                within[key] = meets(key, max(claim_value(e, key, lift) for e in errs))
         runs[name] = {
             **row,
             "within_paper_bounds": bool(all(within.values()) and row["meets"]["rise"]),
@@ -151,16 +153,6 @@ def lift_vs_paper(setup: TransportSetup, outcomes: dict[str, RunOutcome]) -> dic
         "lifts_faster_than_paper_within_bounds": bool(faster and ok),
         "runs": runs,
     }
-
-
-def _claim_value(setup: TransportSetup, out: RunOutcome, key: str, lift: np.ndarray) -> float:
-    """A Figure 10 claim's quantity over the lift (motion and the hold after), worst arm."""
-    errs = arm_errors(setup, out)
-    if key == "max_abs_e1_rad":
-        return float(max(np.abs(e.e1[lift]).max() for e in errs.values()))
-    if key == "max_abs_e2_rad_s":
-        return float(max(np.abs(e.e2[lift]).max() for e in errs.values()))
-    return float(max(np.abs(e.e2[lift]).mean(axis=0).max() for e in errs.values()))
 
 
 def verdicts(setup: TransportSetup, outcomes: dict[str, RunOutcome]) -> dict[str, Any]:
