@@ -92,6 +92,31 @@ def _stage(
     return {**(summary or {}), "_written": list(written)}
 
 
+def _run_stage(
+    module: str,
+    stage: str,
+    args: tuple,
+    default_out: str | None,
+    cache: bool | None = None,
+    **options,
+) -> None:
+    """One stage command: the stage module's ``run_from_cli`` under the guard (one-line
+    errors, exit 2). ``args``: the options every stage takes, ``(config, set_, out, quiet,
+    allow_reference)``; ``cache=None`` for a stage without a result cache."""
+    import importlib
+
+    config, set_, out, quiet, allow_reference = args
+    run = importlib.import_module(module).run_from_cli
+    kwargs = options if cache is None else {**options, "cache": cache}
+    run_guarded(
+        lambda: _stage(
+            run, stage, config, set_, allow_reference, _out(out, default_out), quiet, **kwargs
+        ),
+        quiet,
+        cache=cache is not False,
+    )
+
+
 @app.command()
 def plan(
     config: ConfigOpt = None,
@@ -101,19 +126,11 @@ def plan(
     allow_reference: AllowReferenceOpt = False,
 ) -> None:
     """Master path, IK of both arms, slave velocities/accelerations (paper §2, §5.1)."""
-    from dualarm_cli.stages import plan as stage
-
-    run_guarded(
-        lambda: _stage(
-            stage.run_from_cli,
-            "plan",
-            config,
-            set_,
-            allow_reference,
-            _out(out, "results/plan"),
-            quiet,
-        ),
-        quiet,
+    _run_stage(
+        "dualarm_cli.stages.plan",
+        "plan",
+        (config, set_, out, quiet, allow_reference),
+        "results/plan",
     )
 
 
@@ -155,27 +172,18 @@ def optimize(
     no_cache: NoCacheOpt = False,
 ) -> None:
     """GA optimization of the 50 time intervals (paper §3, §5.2): Tables 1–2, Figures 5–7."""
-    from dualarm_cli.stages.optimize import run as stage
-
-    run_guarded(
-        lambda: _stage(
-            stage.run_from_cli,
-            "optimize",
-            config,
-            set_,
-            allow_reference,
-            _out(out, None),
-            quiet,
-            algorithm=algorithm,
-            scheme=scheme,
-            trials=trials,
-            seed=seed,
-            jobs=jobs,
-            scheduler=scheduler,
-            cache=not no_cache,
-        ),
-        quiet,
+    _run_stage(
+        "dualarm_cli.stages.optimize.run",
+        "optimize",
+        (config, set_, out, quiet, allow_reference),
+        None,  # one folder per experiment, derived from the config by the stage
         cache=not no_cache,
+        algorithm=algorithm,
+        scheme=scheme,
+        trials=trials,
+        seed=seed,
+        jobs=jobs,
+        scheduler=scheduler,
     )
 
 
@@ -191,23 +199,14 @@ def sweep(
     no_cache: NoCacheOpt = False,
 ) -> None:
     """A grid of optimize runs (seeds × schemes × weights or limits) into one tidy table."""
-    from dualarm_cli.stages import sweep as stage
-
-    run_guarded(
-        lambda: _stage(
-            stage.run_from_cli,
-            "sweep",
-            config,
-            set_,
-            allow_reference,
-            _out(out, "results/sweep"),
-            quiet,
-            jobs=jobs,
-            scheduler=scheduler,
-            cache=not no_cache,
-        ),
-        quiet,
+    _run_stage(
+        "dualarm_cli.stages.sweep",
+        "sweep",
+        (config, set_, out, quiet, allow_reference),
+        "results/sweep",
         cache=not no_cache,
+        jobs=jobs,
+        scheduler=scheduler,
     )
 
 
@@ -221,20 +220,11 @@ def control(
     no_cache: NoCacheOpt = False,
 ) -> None:
     """Single-arm barrier-Lyapunov PD versus PD and computed torque in MuJoCo (paper §4, §6)."""
-    from dualarm_cli.stages.control import run as stage
-
-    run_guarded(
-        lambda: _stage(
-            stage.run_from_cli,
-            "control",
-            config,
-            set_,
-            allow_reference,
-            _out(out, "results/control"),
-            quiet,
-            cache=not no_cache,
-        ),
-        quiet,
+    _run_stage(
+        "dualarm_cli.stages.control.run",
+        "control",
+        (config, set_, out, quiet, allow_reference),
+        "results/control",
         cache=not no_cache,
     )
 
@@ -249,20 +239,11 @@ def transport(
     no_cache: NoCacheOpt = False,
 ) -> None:
     """The 10 kg dual-arm lift in MuJoCo (paper §4.3, §6): Figures 9–10 and a table."""
-    from dualarm_cli.stages.transport import run as stage
-
-    run_guarded(
-        lambda: _stage(
-            stage.run_from_cli,
-            "transport",
-            config,
-            set_,
-            allow_reference,
-            _out(out, "results/transport"),
-            quiet,
-            cache=not no_cache,
-        ),
-        quiet,
+    _run_stage(
+        "dualarm_cli.stages.transport.run",
+        "transport",
+        (config, set_, out, quiet, allow_reference),
+        "results/transport",
         cache=not no_cache,
     )
 
