@@ -15,6 +15,7 @@ every use); every number must be finite (``allow_inf_nan=False`` on every model)
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import types
 import typing
@@ -53,6 +54,20 @@ class CrossFieldError(ValueError):
     def __init__(self, message: str, *fields: str) -> None:
         super().__init__(message)
         self.fields = fields
+
+
+def default_of(cls: type, name: str) -> Any:
+    """The default of field ``name`` of the library dataclass ``cls``.
+
+    A config field that converts into a dataclass field takes its default from there, so
+    the value is stated once, where the library defines it.
+    """
+    field = {f.name: f for f in dataclasses.fields(cls)}[name]
+    if field.default is not dataclasses.MISSING:
+        return field.default
+    if field.default_factory is not dataclasses.MISSING:
+        return field.default_factory()
+    raise KeyError(f"{cls.__name__}.{name} has no default")
 
 
 def _length(n: int):

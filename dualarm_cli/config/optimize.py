@@ -13,7 +13,7 @@ from typing import Annotated, Any, Literal
 from pydantic import AfterValidator, Field, JsonValue, field_validator, model_validator
 
 from dualarm_cli import paper
-from dualarm_cli.config.base import CrossFieldError, StrictModel
+from dualarm_cli.config.base import CrossFieldError, StrictModel, default_of
 from dualarm_cli.config.plan import PlannerConfig
 from dualarm_cli.config.robot import RobotConfig
 from dualarm_cli.errors import PluginError
@@ -46,43 +46,58 @@ class TrajectoryConfig(StrictModel):
     excesses over Vmax and Amax (the reading of ``docs/decisions.md``)."""
 
     max_velocity_rad_s: float = Field(
-        paper.MAX_VELOCITY_RAD_S, gt=0, le=100, description="Vmax [rad/s]."
+        default_of(FitnessSettings, "max_velocity_rad_s"), gt=0, le=100, description="Vmax [rad/s]."
     )
     max_acceleration_rad_s2: float = Field(
-        paper.MAX_ACCELERATION_RAD_S2, gt=0, le=1000, description="Amax [rad/s²]."
+        default_of(FitnessSettings, "max_acceleration_rad_s2"),
+        gt=0,
+        le=1000,
+        description="Amax [rad/s²].",
     )
     weight_time: float = Field(
-        paper.FITNESS_WEIGHTS[0], ge=0, le=1e6, description="w1, multiplies t_f² [1/s²]."
+        default_of(FitnessSettings, "weight_time"),
+        ge=0,
+        le=1e6,
+        description="w1, multiplies t_f² [1/s²].",
     )
     weight_jerk: float = Field(
-        paper.FITNESS_WEIGHTS[1], ge=0, le=1e6, description="w2, multiplies ∫jerk² dt."
+        default_of(FitnessSettings, "weight_jerk"),
+        ge=0,
+        le=1e6,
+        description="w2, multiplies ∫jerk² dt.",
     )
     weight_velocity: float = Field(
-        paper.FITNESS_WEIGHTS[2], ge=0, le=1e9, description="n, multiplies Pv."
+        default_of(FitnessSettings, "weight_velocity"),
+        ge=0,
+        le=1e9,
+        description="n, multiplies Pv.",
     )
     weight_acceleration: float = Field(
-        paper.FITNESS_WEIGHTS[3], ge=0, le=1e9, description="m, multiplies Pa."
+        default_of(FitnessSettings, "weight_acceleration"),
+        ge=0,
+        le=1e9,
+        description="m, multiplies Pa.",
     )
     samples_per_interval: int = Field(
-        10,
+        default_of(FitnessSettings, "samples_per_interval"),
         ge=2,
         le=1000,
         description="Dense fixed sampling of Pv, Pa: fractions k/K, k = 0…K−1, of every interval.",
     )
     check_samples_per_interval: int = Field(
-        200,
+        default_of(FitnessSettings, "check_samples_per_interval"),
         ge=2,
         le=100_000,
         description="Denser sampling used to check and report the limits of a result.",
     )
     feasibility_margin: float = Field(
-        1e-4,
+        default_of(FitnessSettings, "feasibility_margin"),
         ge=0,
         le=0.1,
         description="Relative extra time scaling when a result is scaled onto the limits.",
     )
     static_joint_tolerance_rad: float = Field(
-        1e-9,
+        default_of(FitnessSettings, "static_joint_tolerance_rad"),
         ge=0,
         le=1e-3,
         description="Joints whose waypoints span less than this [rad] are left out of the "
@@ -108,15 +123,23 @@ class GradientConfig(StrictModel):
     """Deterministic multi-start L-BFGS-B on log-intervals with the adjoint gradient."""
 
     starts: int = Field(
-        1,
+        default_of(GradientParams, "starts"),
         ge=1,
         le=1000,
         description="Uniform starts, levels spread over [0.3, 1] of the upper bound.",
     )
     max_iterations: int = Field(
-        1000, ge=1, le=100_000, description="L-BFGS-B iterations per start."
+        default_of(GradientParams, "max_iterations"),
+        ge=1,
+        le=100_000,
+        description="L-BFGS-B iterations per start.",
     )
-    tolerance: float = Field(1e-10, gt=0, le=1e-2, description="L-BFGS-B ftol (relative).")
+    tolerance: float = Field(
+        default_of(GradientParams, "tolerance"),
+        gt=0,
+        le=1e-2,
+        description="L-BFGS-B ftol (relative).",
+    )
 
     def to_params(self) -> GradientParams:
         return GradientParams(**self.model_dump())
@@ -126,13 +149,16 @@ class CMAConfig(StrictModel):
     """CMA-ES (pycma) on the intervals; its budget is ``optimizer.evaluation_budget``."""
 
     sigma0: float = Field(
-        0.3,
+        default_of(CMAParams, "sigma0"),
         gt=0,
         le=10,
         description="Initial step in z, x = lower + (upper − lower)(1 + sin z)/2 (start z = 0).",
     )
     population_size: int = Field(
-        paper.GA.population_size, ge=0, le=10_000, description="λ; 0 = pycma's 4 + 3 ln n."
+        default_of(CMAParams, "population_size"),
+        ge=0,
+        le=10_000,
+        description="λ; 0 = pycma's 4 + 3 ln n.",
     )
 
     def to_params(self) -> CMAParams:
@@ -154,59 +180,75 @@ class OptimizerConfig(StrictModel):
         "2 (0.45, 0.9), 3 (0, 0).",
     )
     population_size: int = Field(
-        paper.GA.population_size, ge=2, le=10_000, description="PS, individuals."
+        default_of(GAParams, "population_size"), ge=2, le=10_000, description="PS, individuals."
     )
-    generations: int = Field(paper.GA.generations, ge=1, le=100_000, description="gen_max.")
+    generations: int = Field(
+        default_of(GAParams, "generations"), ge=1, le=100_000, description="gen_max."
+    )
     crossover_probability: float = Field(
-        paper.GA.crossover_probability, ge=0, le=1, description="Per pair."
+        default_of(GAParams, "crossover_probability"), ge=0, le=1, description="Per pair."
     )
     mutation_probability_start: float = Field(
-        paper.GA.mutation_probability_start, ge=0, le=1, description="p_mutation at gen 0."
+        default_of(GAParams, "mutation_probability_start"),
+        ge=0,
+        le=1,
+        description="p_mutation at gen 0.",
     )
     mutation_probability_end: float = Field(
-        paper.GA.mutation_probability_end, ge=0, le=1, description="At gen_max."
+        default_of(GAParams, "mutation_probability_end"), ge=0, le=1, description="At gen_max."
     )
     mutation_form: Literal["printed", "michalewicz"] = Field(
-        "printed",
+        default_of(GAParams, "mutation_form"),
         description="Eq (11) as printed (both branches shrink) or the standard "
         "non-uniform mutation (x + (x_max − x) f(p)).",
     )
     tournament_max_copies: int = Field(
-        paper.GA.tournament_max_copies, ge=1, le=1000, description="Copies per candidate."
+        default_of(GAParams, "tournament_max_copies"),
+        ge=1,
+        le=1000,
+        description="Copies per candidate.",
     )
     elite_retention: float = Field(
-        paper.GA.elite_retention,
+        default_of(GAParams, "elite_retention"),
         gt=0,
         le=1,
         description="Share of the next population taken as the best of "
         "parents ∪ offspring; the rest are the best offspring.",
     )
     newton_iterations: int = Field(
-        paper.GA.newton_iterations, ge=0, le=100, description="Upper limit k of eq (12)."
+        default_of(GAParams, "newton_iterations"),
+        ge=0,
+        le=100,
+        description="Upper limit k of eq (12).",
     )
     newton_mode: NewtonMode = Field(
-        "printed",
+        default_of(GAParams, "newton_mode"),
         description="§3.2.2 'x(k+1) = x(k) − f_d⁻¹(x(k)) f(x(k))' (eq 12). printed: "
         "x − f/f′ as written; minimize: the 1-D Newton minimization step x − f′/f″ "
         "('for the equation with a positive objective function, the root obtained is "
         "minimum'); minimize_log: the same step on log-intervals.",
     )
-    newton_step_s: float = Field(1e-6, gt=0, le=1e-2, description="Finite-difference step [s].")
+    newton_step_s: float = Field(
+        default_of(GAParams, "newton_step_s"),
+        gt=0,
+        le=1e-2,
+        description="Finite-difference step [s].",
+    )
     individual_targets: Literal["all", "offspring", "best_half"] = Field(
-        "all",
+        default_of(GAParams, "individual_targets"),
         description="§3.3 Step 2 'select a single variable in the individual for iterative "
         "optimization ... to replace the current individual to form a new population': "
         "all individuals; offspring: only the rows crossover (step 6) or mutation (step 8) "
         "just changed; best_half: the better half by fitness.",
     )
     individual_steps: tuple[IndividualStep, ...] = Field(
-        (2, 4, 6, 8),
+        default_of(GAParams, "individual_steps"),
         min_length=1,
         description="§3.3 'Step 4/6/8. Use Step 2 to optimize individuals': the steps at "
         "which the individual optimization runs.",
     )
     elite_rule: Literal["share", "mu_plus_lambda"] = Field(
-        "share",
+        default_of(GAParams, "elite_rule"),
         description="§3.3 Step 9 'The offspring and parents were combined, and the best "
         "population was selected according to fitness'. share: the best "
         "elite_retention·PS of parents ∪ offspring (§5.2 'optimal retention coefficient "
@@ -214,20 +256,20 @@ class OptimizerConfig(StrictModel):
         "offspring (Step 9 read literally; elite_retention is then not used).",
     )
     feature_reading: Literal["index", "value"] = Field(
-        "index",
+        default_of(GAParams, "feature_reading"),
         description="§3.2.3 'the random probability distribution is used to extract a "
         "single characteristic variable', eq (13) 'max{x1, …, xn} is the maximum value "
         "of time interval variable'. index: Newton on the max/min/random interval itself; "
         "value: that value written into a random position, then Newton there.",
     )
     newton_early_stop: bool = Field(
-        False,
+        default_of(GAParams, "newton_early_stop"),
         description="§3.2.3 'limit the number of iterations, find the optimal variable "
         "from the Newton numerical iteration process': also end an individual's "
         "iterations at the first that does not improve.",
     )
     max_evaluations: int = Field(
-        0,
+        default_of(GAParams, "max_evaluations"),
         ge=0,
         le=100_000_000,
         description="GA evaluation budget: the SGA/ESGA/improved loop stops at the end of "

@@ -4,8 +4,13 @@ from __future__ import annotations
 
 from pydantic import Field, field_validator, model_validator
 
-from dualarm_cli import paper
-from dualarm_cli.config.base import CrossFieldError, JointAngles7, Position3, StrictModel
+from dualarm_cli.config.base import (
+    CrossFieldError,
+    JointAngles7,
+    Position3,
+    StrictModel,
+    default_of,
+)
 from dualarm_cli.robot.spec import DualArmSpec, IKSettings
 
 
@@ -13,19 +18,22 @@ class RobotConfig(StrictModel):
     """Two iiwa 14 arms; the left is the master (paper §2, §5.1)."""
 
     model_file: str = Field(
-        "iiwa14.xml",
+        default_of(DualArmSpec, "model_file"),
         description="Single-arm MJCF, a name in the package's robot/models or a path.",
     )
-    left_base_xyz_m: Position3 = Field(paper.LEFT_BASE_XYZ_M, description="Left base in world [m].")
+    left_base_xyz_m: Position3 = Field(
+        default_of(DualArmSpec, "left_base_xyz_m"), description="Left base in world [m]."
+    )
     right_base_xyz_m: Position3 = Field(
-        paper.RIGHT_BASE_XYZ_M, description="Right base in world [m]."
+        default_of(DualArmSpec, "right_base_xyz_m"), description="Right base in world [m]."
     )
     q_left_start_rad: JointAngles7 = Field(
-        paper.Q_LEFT_START_RAD,
+        default_of(DualArmSpec, "q_left_start_rad"),
         description="Start joints of the master arm [rad] (paper §5.1).",
     )
     q_right_start_rad: JointAngles7 | None = Field(
-        None, description="Start joints of the slave arm [rad]; default −q_left (paper §5.1)."
+        default_of(DualArmSpec, "q_right_start_rad"),
+        description="Start joints of the slave arm [rad]; default −q_left (paper §5.1).",
     )
 
     @field_validator("model_file")
@@ -62,11 +70,24 @@ class RobotConfig(StrictModel):
 class IKConfig(StrictModel):
     """Damped least squares on the SE(3) error (Pinocchio ``log6``)."""
 
-    tolerance: float = Field(1e-10, gt=0, le=1e-3, description="Stop when ‖log6 error‖ ≤ this.")
-    max_iterations: int = Field(200, ge=1, le=100_000)
-    damping: float = Field(1e-10, ge=0, le=1.0, description="Levenberg damping λ² (unitless).")
+    tolerance: float = Field(
+        default_of(IKSettings, "tolerance"),
+        gt=0,
+        le=1e-3,
+        description="Stop when ‖log6 error‖ ≤ this.",
+    )
+    max_iterations: int = Field(default_of(IKSettings, "max_iterations"), ge=1, le=100_000)
+    damping: float = Field(
+        default_of(IKSettings, "damping"),
+        ge=0,
+        le=1.0,
+        description="Levenberg damping λ² (unitless).",
+    )
     max_step_rad: float = Field(
-        0.2, gt=0, le=3.2, description="Largest joint step per iteration [rad]."
+        default_of(IKSettings, "max_step_rad"),
+        gt=0,
+        le=3.2,
+        description="Largest joint step per iteration [rad].",
     )
 
     def to_settings(self) -> IKSettings:
