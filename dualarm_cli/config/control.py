@@ -269,6 +269,9 @@ class RobustnessConfig(StrictModel):
     disturbance: DisturbanceConfig = DisturbanceConfig()
     payload: PayloadConfig = PayloadConfig()
     noise: NoiseConfig = NoiseConfig()
+    include_extra_runs: bool = Field(
+        True, description="Run the cases for every run of extra_runs too."
+    )
 
 
 def _default_runs() -> list[RunConfig]:
@@ -322,18 +325,34 @@ class ControlStageConfig(StrictModel):
     bounds: BoundsConfig = BoundsConfig()
     simulation: SimulationConfig = SimulationConfig()
     runs: list[RunConfig] = Field(default_factory=_default_runs, min_length=1)
+    extra_runs: list[RunConfig] = Field(
+        default_factory=list,
+        max_length=20,
+        description="Runs added after runs (e.g. a plugged-in controller beside the defaults).",
+    )
     baseline_run: RunName = Field("pd", description="Figure 8(a)–(b).")
     proposed_run: RunName = Field("blf", description="Figure 8(c)–(d); must be a blf run.")
     model_based_run: RunName | None = Field("computed_torque", description="Extra figure.")
     robustness: RobustnessConfig = RobustnessConfig()
     seed: int = Field(0, ge=0, description="Seed of the sensor noise.")
 
+    @property
+    def all_runs(self) -> list[RunConfig]:
+        """``runs`` then ``extra_runs``: every run of the stage, in table order."""
+        return [*self.runs, *self.extra_runs]
+
+    @property
+    def robustness_runs(self) -> list[str]:
+        """Names of the runs the robustness cases are run for."""
+        extra = [r.name for r in self.extra_runs] if self.robustness.include_extra_runs else []
+        return [*self.robustness.runs, *(n for n in extra if n not in self.robustness.runs)]
+
     @model_validator(mode="after")
     def _names_and_bounds(self) -> ControlStageConfig:
         fields = ("baseline_run", "proposed_run", "model_based_run")
-        by_name = check_runs(self.runs, {f: getattr(self, f) for f in fields})
+        by_name = check_runs(self.all_runs, {f: getattr(self, f) for f in fields})
         check_proposed(by_name, self.proposed_run)
-        check_fair_gains(self.runs, self.controllers.pd.tuning)
+        check_fair_gains(self.all_runs, self.controllers.pd.tuning)
         names = list(by_name)
         unknown = [r for r in self.robustness.runs if r not in by_name]
         if unknown:

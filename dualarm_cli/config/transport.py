@@ -324,10 +324,20 @@ class TransportStageConfig(StrictModel):
     grasp: GraspConfig = GraspConfig()
     box: BoxConfig = BoxConfig()
     runs: list[TransportRunConfig] = Field(default_factory=_default_runs, min_length=1)
+    extra_runs: list[TransportRunConfig] = Field(
+        default_factory=list,
+        max_length=20,
+        description="Runs added after runs (e.g. a plugged-in controller beside the defaults).",
+    )
     proposed_run: RunName = Field("blf", description="Figure 10 (a)–(f); must be a blf run.")
     baseline_run: RunName | None = Field("pd", description="Figure 10 (a)–(f) of the baseline.")
     render: RenderConfig = RenderConfig()
     seed: int = Field(0, ge=0, le=2**63 - 1, description="Seed of an on-the-spot optimization.")
+
+    @property
+    def all_runs(self) -> list[TransportRunConfig]:
+        """``runs`` then ``extra_runs``: every lift of the stage, in table order."""
+        return [*self.runs, *self.extra_runs]
 
     @model_validator(mode="after")
     def _consistent(self) -> TransportStageConfig:
@@ -336,8 +346,8 @@ class TransportStageConfig(StrictModel):
             "baseline_run": self.baseline_run,
             "render.run": self.render.run,
         }
-        check_proposed(check_runs(self.runs, refs), self.proposed_run)
-        check_fair_gains(self.runs, self.controllers.pd.tuning)
+        check_proposed(check_runs(self.all_runs, refs), self.proposed_run)
+        check_fair_gains(self.all_runs, self.controllers.pd.tuning)
         ramp_end = self.box.load_ramp_start_s + self.box.load_ramp_s
         if ramp_end > self.motion.hold_before_s + 1e-12:
             raise CrossFieldError(
@@ -347,7 +357,7 @@ class TransportStageConfig(StrictModel):
                 "box.load_ramp_start_s",
                 "motion.hold_before_s",
             )
-        estimated = [r.name for r in self.runs if r.box_model == "estimated"]
+        estimated = [r.name for r in self.all_runs if r.box_model == "estimated"]
         if estimated and self.box.estimate.end_s > self.motion.hold_before_s + 1e-12:
             raise CrossFieldError(
                 f"runs {estimated} weigh the box until {self.box.estimate.end_s:g} s, after "

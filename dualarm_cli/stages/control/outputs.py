@@ -34,7 +34,7 @@ def figure_tasks(res: ControlResult) -> list[FigureTask]:
     from dualarm_cli.report.figures import control as figs
 
     setup, cfg = res.setup, res.setup.cfg
-    labels = {r.name: r.label or r.name for r in cfg.runs}
+    labels = {r.name: r.label or r.name for r in cfg.all_runs}
     for name, out in res.nominal.items():  # a figure of a stopped run names the stop
         if not out.completed:
             labels[name] += f" — stopped: {tables.run_outcome(out)}"
@@ -60,7 +60,7 @@ def figure_tasks(res: ControlResult) -> list[FigureTask]:
                     f"figure_errors_{name}", figs.error_pair, (err(name), labels[name], "", "")
                 )
             )
-    blf_runs = [r.name for r in cfg.runs if r.controller == "blf"]
+    blf_runs = [r.name for r in cfg.all_runs if r.controller == "blf"]
     tasks.append(
         FigureTask(
             "figure_gravity",
@@ -79,7 +79,7 @@ def figure_tasks(res: ControlResult) -> list[FigureTask]:
         FigureTask("figure_barrier", figs.barrier_figure, (t, e1, setup.bounds, labels[proposed]))
     )
     if res.robustness:
-        rows = [res.nominal[n] for n in cfg.robustness.runs] + res.robustness
+        rows = [res.nominal[n] for n in cfg.robustness_runs] + res.robustness
         tasks.append(
             FigureTask(
                 "figure_robustness", figs.robustness_figure, (tables.robustness_table(rows),)
@@ -100,13 +100,13 @@ def write_outputs(run_dir, res: ControlResult, jobs: int = 1) -> dict:
     tasks = figure_tasks(res)
     with shared_pool(None, max(1, min(jobs, len(tasks)))) as pool:
         drawn = [pool.submit(draw_figure, (t, run_dir.figure_paths(t.name))) for t in tasks]
-        labels = {r.name: r.label or r.name for r in cfg.runs}
+        labels = {r.name: r.label or r.name for r in cfg.all_runs}
         _write_labelled(run_dir, "tracking", tables.tracking_table(res, labels))
         run_dir.write_table(
             "tracking_per_joint", tables.per_joint_table(res.nominal.values()), markdown=False
         )
         if res.robustness:
-            rows = list(res.nominal[n] for n in cfg.robustness.runs) + res.robustness
+            rows = list(res.nominal[n] for n in cfg.robustness_runs) + res.robustness
             _write_labelled(run_dir, "robustness", tables.robustness_table(rows))
         gains = cfg.controllers.blf.to_gains()
         run_dir.write_table("stability", tables.stability_table(setup, gains), floatfmt=".4g")

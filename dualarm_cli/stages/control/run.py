@@ -265,26 +265,26 @@ def compute_control(
     new one is stored as soon as it finishes. ``jobs``: worker processes
     for the simulations (:func:`run_cases`); the result does not depend on it.
     """
-    controllers.resolve_controllers(cfg.runs)  # a bad plug-in fails before any work
+    controllers.resolve_controllers(cfg.all_runs)  # a bad plug-in fails before any work
     warn_meaningless(cfg)
     setup = prepare(cfg)
-    for run in cfg.runs:  # plug-ins are probed (torque shape) before any simulation
+    for run in cfg.all_runs:  # plug-ins are probed (torque shape) before any simulation
         if not run.is_builtin:
             build_controller(setup, run)
-    items = [(run, Case("nominal")) for run in cfg.runs]
+    items = [(run, Case("nominal")) for run in cfg.all_runs]
     if cfg.robustness.enabled:
-        by_name = {r.name: r for r in cfg.runs}
+        by_name = {r.name: r for r in cfg.all_runs}
         items += [
-            (by_name[name], case) for case in robustness_cases(cfg) for name in cfg.robustness.runs
+            (by_name[name], case) for case in robustness_cases(cfg) for name in cfg.robustness_runs
         ]
     outs = run_cases(setup, items, cache, jobs, progress)
-    nominal = {run.name: o for run, o in zip(cfg.runs, outs, strict=False)}
-    return ControlResult(setup, nominal, outs[len(cfg.runs) :])
+    nominal = {run.name: o for run, o in zip(cfg.all_runs, outs, strict=False)}
+    return ControlResult(setup, nominal, outs[len(cfg.all_runs) :])
 
 
 def n_runs(cfg: ControlStageConfig) -> int:
-    extra = len(robustness_cases(cfg)) * len(cfg.robustness.runs) if cfg.robustness.enabled else 0
-    return len(cfg.runs) + extra
+    extra = len(robustness_cases(cfg)) * len(cfg.robustness_runs) if cfg.robustness.enabled else 0
+    return len(cfg.all_runs) + extra
 
 
 def run_from_cli(
@@ -309,7 +309,7 @@ def run_from_cli(
         failed = [
             o
             for name, o in res.nominal.items()
-            if not o.completed and next(r for r in cfg.runs if r.name == name).required
+            if not o.completed and next(r for r in cfg.all_runs if r.name == name).required
         ]
         if failed:
             first = failed[0]

@@ -223,7 +223,7 @@ def fair_gains_comparison(res: ControlResult) -> dict[str, Any]:
     (same gravity setting) in every case both ran: max |e1|, margin, outcome, winner."""
     setup, cfg = res.setup, res.setup.cfg
     out: dict[str, Any] = {}
-    for fair in (r for r in cfg.runs if r.gains == "fair"):
+    for fair in (r for r in cfg.all_runs if r.gains == "fair"):
         peers = {"fair": fair.name}
         for role, pick in (
             ("pd", lambda r: r.controller == "pd" and r.pd_gains == "tuned"),
@@ -231,7 +231,7 @@ def fair_gains_comparison(res: ControlResult) -> dict[str, Any]:
         ):
             same = [
                 r
-                for r in cfg.runs
+                for r in cfg.all_runs
                 if pick(r) and r.gravity_compensation == fair.gravity_compensation
             ]
             if same:

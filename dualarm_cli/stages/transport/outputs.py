@@ -157,7 +157,7 @@ def write_outputs(run_dir, res: TransportResult, jobs: int = 1) -> dict:
         jobs: Worker processes rendering and drawing while this one writes the tables.
     """
     setup, cfg = res.setup, res.setup.cfg
-    labels = {r.name: r.label or r.name for r in cfg.runs}
+    labels = {r.name: r.label or r.name for r in cfg.all_runs}
     figure_labels = dict(labels)
     for name, out in res.outcomes.items():  # a figure of a stopped run names the stop
         if not out.completed:

@@ -244,15 +244,15 @@ def compute_transport(
     independent (each on its own scene), so the result does not depend on it.
     """
     advance = progress or (lambda: None)
-    controllers.resolve_controllers(cfg.runs)  # a bad plug-in fails before the reference
+    controllers.resolve_controllers(cfg.all_runs)  # a bad plug-in fails before the reference
     setup = prepare(cfg, cache)
-    plugins = [run for run in cfg.runs if not run.is_builtin]
+    plugins = [run for run in cfg.all_runs if not run.is_builtin]
     if plugins:  # probed (torque shape) on the run's own scene before any simulation
         scene = scene_for(cfg, setup.joint_ref["left"].q[0], setup.joint_ref["right"].q[0])
         for run in plugins:
             build_tasks(setup, run, scene)
     advance()
-    runs = list(cfg.runs)
+    runs = list(cfg.all_runs)
     outs = map_shared(_run_item, setup, runs, jobs, lambda i, out: advance())
     over = lift_over_trials(setup, jobs) if cfg.motion.trial_intervals_csv else None
     outcomes = {run.name: out for run, out in zip(runs, outs, strict=True)}
@@ -273,7 +273,7 @@ def run_from_cli(
     :func:`~dualarm_cli.runtime.pool.default_jobs` (``$DUALARM_SIM_JOBS`` or the cores)."""
     cfg = load_config(TransportStageConfig, config_path, overrides)
     jobs = default_jobs() if jobs is None else jobs
-    with progress_bar("transport: reference and runs", len(cfg.runs) + 1, quiet) as advance:
+    with progress_bar("transport: reference and runs", len(cfg.all_runs) + 1, quiet) as advance:
         res = compute_transport(cfg, advance, ResultCache.from_env(cache), jobs)
     with open_run(out, "transport", cfg, cfg.seed) as run_dir:
         summary = write_outputs(run_dir, res, jobs)

@@ -119,7 +119,7 @@ def lift_over_trials(setup: TransportSetup, jobs: int = 1) -> pd.DataFrame:
     if path is None:
         return pd.DataFrame(columns=["run", "test", "arm", "quantity", "ours", "met", "status"])
     trials = read_trial_intervals(path, cfg.planner.n_steps)
-    run_cfg = next(r for r in cfg.runs if r.name == cfg.proposed_run)
+    run_cfg = next(r for r in cfg.all_runs if r.name == cfg.proposed_run)
     rows = map_shared(_lift, (setup, run_cfg), trials, jobs)
     return pd.DataFrame([r for batch in rows for r in batch])
 
