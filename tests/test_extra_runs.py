@@ -3,6 +3,8 @@ own, validated with them, and (control) given the robustness cases too."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 from typer.testing import CliRunner
 
@@ -13,6 +15,7 @@ from dualarm_cli.config.transport import TransportStageConfig
 from dualarm_cli.errors import ConfigError
 
 runner = CliRunner()
+ROOT = Path(__file__).resolve().parents[1]
 PLUGIN = {"name": "hold", "controller": "plugin_support:zero_torque", "required": False}
 
 
@@ -66,3 +69,61 @@ def test_a_plugged_in_controller_added_by_set_runs_beside_the_defaults(tmp_path,
     assert set(ControlStageConfig().robustness.runs) | {"hold"} <= set(tracking["run"])
     robustness = pd.read_csv(out / "robustness.csv")
     assert set(robustness["run"]) == {"blf", "hold"}
+
+
+def test_adding_an_extra_control_run_keeps_every_other_runs_cache_key():
+    from dualarm_cli.stages.control.run import Case, run_key
+
+    base = ControlStageConfig()
+    more = ControlStageConfig.model_validate({"extra_runs": [PLUGIN]})
+    for run in base.runs:
+        assert run_key(base, run, Case("nominal")) == run_key(more, run, Case("nominal"))
+
+
+@pytest.mark.slow
+def test_a_transport_rerun_reads_every_lift_and_an_extra_run_simulates_one(tmp_path, monkeypatch):
+    """The lifts (and the lifts over the GA trials) come from the cache on a re-run; adding
+    one run simulates that run alone, and what was read equals what was simulated."""
+    import numpy as np
+    import pandas as pd
+    from transport_support import INTERVALS, SHORT, TWO_RUNS
+
+    from dualarm_cli.runtime.cache import ResultCache
+    from dualarm_cli.stages.transport import run as transport_stage
+    from dualarm_cli.stages.transport import simulate
+
+    x = pd.read_csv(INTERVALS)["interval_s"].to_numpy()
+    trials = tmp_path / "trials.csv"
+    pd.DataFrame(
+        [
+            {"run": "improved", "test": t, "index": i, "interval_s": h * s}
+            for t, s in ((1, 1.0), (2, 1.05))
+            for i, h in enumerate(x)
+        ]
+    ).to_csv(trials, index=False)
+    short = [*SHORT, *TWO_RUNS, f"motion.trial_intervals_csv={trials}", "motion.time_scale=0.3"]
+    cfg = load_config(TransportStageConfig, ROOT / "experiments/transport.yaml", short)
+    lifts = []
+    real = simulate.run_transport
+
+    def counting(setup, run):
+        lifts.append(run.name)
+        return real(setup, run)
+
+    monkeypatch.setattr(simulate, "run_transport", counting)
+    monkeypatch.setattr(transport_stage, "run_transport", counting)
+    first = transport_stage.compute_transport(cfg, cache=ResultCache(tmp_path / "c"))
+    assert sorted(lifts) == ["blf", "blf", "blf", "pd"]  # two runs, two trials of blf
+    lifts.clear()
+    extra = "extra_runs=[{name: ct, controller: computed_torque, required: false}]"
+    more = load_config(TransportStageConfig, ROOT / "experiments/transport.yaml", [*short, extra])
+    again = transport_stage.compute_transport(more, cache=ResultCache(tmp_path / "c"))
+    assert lifts == ["ct"]
+    for name in ("blf", "pd"):
+        a, b = first.outcomes[name], again.outcomes[name]
+        assert b.run == a.run and b.failure == a.failure
+        for side in a.arms:
+            assert np.array_equal(a.arms[side].q, b.arms[side].q)
+            assert np.array_equal(a.arms[side].tau_cmd, b.arms[side].tau_cmd)
+        assert np.array_equal(a.trace.centre_m, b.trace.centre_m)
+    pd.testing.assert_frame_equal(first.over_trials, again.over_trials)

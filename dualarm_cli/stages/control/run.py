@@ -163,7 +163,7 @@ def robustness_cases(cfg: ControlStageConfig) -> list[Case]:
 
 
 #: Config fields that choose or label runs but do not change any one simulation.
-NOT_IN_KEY = {"runs", "baseline_run", "proposed_run", "model_based_run"}
+NOT_IN_KEY = {"runs", "extra_runs", "baseline_run", "proposed_run", "model_based_run"}
 #: The module whose imports within the package are the code a simulation runs (cache key).
 RUN_MODULE = "dualarm_cli.stages.control.run"
 
@@ -172,7 +172,7 @@ def run_key(cfg: ControlStageConfig, run: RunConfig, case: Case) -> CacheKey:
     """Cache key of one simulation: the config it reads, the run, the case and the seed."""
     config = cfg.model_dump(mode="json", exclude=NOT_IN_KEY)
     rb = config["robustness"]
-    del rb["runs"], rb["enabled"], rb["payload"]["masses_kg"]
+    del rb["runs"], rb["enabled"], rb["include_extra_runs"], rb["payload"]["masses_kg"]
     task = {
         "config": config,
         "run": run.model_dump(mode="json", exclude={"label", "required"}),

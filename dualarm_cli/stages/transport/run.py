@@ -36,6 +36,7 @@ from dualarm_cli.runtime.progress import progress_bar
 from dualarm_cli.sim import SimSettings
 from dualarm_cli.stages import controllers
 from dualarm_cli.stages.master_csv import check_master_csv
+from dualarm_cli.stages.transport.cached import load_outcome, run_key, store_outcome
 from dualarm_cli.stages.transport.outputs import write_outputs
 from dualarm_cli.stages.transport.simulate import build_tasks, run_transport, scene_for
 from dualarm_cli.stages.transport.trials import lift_over_trials
@@ -238,8 +239,10 @@ def _run_item(setup: TransportSetup, run: TransportRunConfig) -> RunOutcome:
 def compute_transport(
     cfg: TransportStageConfig, progress=None, cache: ResultCache | None = None, jobs: int = 1
 ) -> TransportResult:
-    """The reference, then every run (no I/O); ``cache`` serves on-the-spot optimization.
+    """The reference, then every run (no I/O).
 
+    ``cache`` serves on-the-spot optimization and every lift done before with the same
+    config, run and intervals (:mod:`.cached`); each new lift is stored as it finishes.
     ``jobs``: worker processes for the runs, which share the reference and are
     independent (each on its own scene), so the result does not depend on it.
     """
@@ -253,8 +256,29 @@ def compute_transport(
             build_tasks(setup, run, scene)
     advance()
     runs = list(cfg.all_runs)
-    outs = map_shared(_run_item, setup, runs, jobs, lambda i, out: advance())
-    over = lift_over_trials(setup, jobs) if cfg.motion.trial_intervals_csv else None
+    use_cache = cache is not None and cache.enabled
+    keys = [run_key(cfg, setup.timing.intervals_s, r, "transport.run") for r in runs]
+    outs: list[RunOutcome | None] = [
+        load_outcome(cache, k, r) if use_cache else None for k, r in zip(keys, runs, strict=True)
+    ]
+    todo = [i for i, o in enumerate(outs) if o is None]
+    for _ in range(len(runs) - len(todo)):
+        advance()
+
+    def finished(j: int, out: RunOutcome) -> None:
+        outs[todo[j]] = out
+        if use_cache:
+            store_outcome(cache, keys[todo[j]], out)
+        advance()
+
+    map_shared(_run_item, setup, [runs[i] for i in todo], jobs, finished)
+    if len(todo) < len(runs):
+        log.info("transport: %d of %d lifts read from the cache", len(runs) - len(todo), len(runs))
+    over = (
+        lift_over_trials(setup, jobs, cache if use_cache else None)
+        if cfg.motion.trial_intervals_csv
+        else None
+    )
     outcomes = {run.name: out for run, out in zip(runs, outs, strict=True)}
     return TransportResult(setup, outcomes, over)
 

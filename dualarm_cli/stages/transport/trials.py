@@ -19,8 +19,10 @@ import pandas as pd
 
 from dualarm_cli.config.transport import TransportStageConfig
 from dualarm_cli.errors import ConfigError
+from dualarm_cli.runtime.cache import ResultCache
 from dualarm_cli.runtime.pool import map_shared
 from dualarm_cli.sim.dual_scene import SIDES
+from dualarm_cli.stages.transport.cached import rows_problem, run_key
 from dualarm_cli.stages.transport.tables import PAPER_CLAIMS, arm_metrics, meets
 from dualarm_cli.stages.transport.types import TransportSetup
 
@@ -107,8 +109,13 @@ def _lift(shared: tuple[TransportSetup, Any], item: tuple[str, int, np.ndarray])
     return rows
 
 
-def lift_over_trials(setup: TransportSetup, jobs: int = 1) -> pd.DataFrame:
+def lift_over_trials(
+    setup: TransportSetup, jobs: int = 1, cache: ResultCache | None = None
+) -> pd.DataFrame:
     """The proposed run lifted on every trial of ``motion.trial_intervals_csv``.
+
+    A trial lifted before with the same config, run and intervals is read from ``cache``
+    (its claim rows); each new one is stored as it finishes.
 
     Returns:
         One row per trial, arm and claim: run, test, arm, quantity, ours, met, status
@@ -120,7 +127,18 @@ def lift_over_trials(setup: TransportSetup, jobs: int = 1) -> pd.DataFrame:
         return pd.DataFrame(columns=["run", "test", "arm", "quantity", "ours", "met", "status"])
     trials = read_trial_intervals(path, cfg.planner.n_steps)
     run_cfg = next(r for r in cfg.all_runs if r.name == cfg.proposed_run)
-    rows = map_shared(_lift, (setup, run_cfg), trials, jobs)
+    keys = [run_key(cfg, x, run_cfg, "transport.trial") for _, _, x in trials]
+    rows: list[list[dict] | None] = [
+        cache.load(k, list, rows_problem) if cache is not None else None for k in keys
+    ]
+    todo = [i for i, r in enumerate(rows) if r is None]
+
+    def finished(j: int, batch: list[dict]) -> None:
+        rows[todo[j]] = batch
+        if cache is not None:
+            cache.store(keys[todo[j]], batch)
+
+    map_shared(_lift, (setup, run_cfg), [trials[i] for i in todo], jobs, finished)
     return pd.DataFrame([r for batch in rows for r in batch])
 
 

@@ -1,0 +1,80 @@
+"""The transport stage's result cache: a lift done before is read back, not simulated.
+
+One lift's outcome depends on the stage config (scene, grasp, box, bounds, controllers'
+gains, simulation settings), the run (controller × box model), the master's time
+intervals and the code that simulates it; its key (:func:`run_key`) holds exactly those —
+the intervals by value, not the CSV path they were read from, and none of the fields that
+only choose or label runs — so adding a run to an experiment simulates that run alone.
+The lifts over every GA trial (:mod:`.trials`) are cached the same way, as their claim
+rows.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from dualarm_cli.config.transport import TransportRunConfig, TransportStageConfig
+from dualarm_cli.robot.model import NQ, resolve_model_file
+from dualarm_cli.runtime.cache import CacheKey, ResultCache, file_digest, make_key
+from dualarm_cli.stages import controllers
+from dualarm_cli.stages.transport.types import RunOutcome
+
+#: Config fields that choose, label or draw runs, or name the intervals' files.
+NOT_IN_KEY = {"runs", "extra_runs", "proposed_run", "baseline_run", "render", "seed"}
+#: The module whose imports within the package are the code a lift runs.
+SIMULATE_MODULE = "dualarm_cli.stages.transport.simulate"
+
+
+def run_key(
+    cfg: TransportStageConfig, intervals_s: np.ndarray, run: TransportRunConfig, stage: str
+) -> CacheKey:
+    """Key of one lift: the config it reads, the master's intervals [s] (n,), the run.
+
+    ``stage``: ``transport.run`` (a whole outcome) or ``transport.trial`` (claim rows).
+    """
+    config = cfg.model_dump(mode="json", exclude=NOT_IN_KEY)
+    for name in ("intervals_csv", "trial_intervals_csv", "optimize_trials"):
+        config["motion"].pop(name, None)
+    # the intervals decide the motion; how they were found (on the spot) does not
+    config.pop("optimizer", None)
+    task = {
+        "config": config,
+        "run": run.model_dump(mode="json", exclude={"label", "required"}),
+        "intervals_s": [float(h) for h in np.asarray(intervals_s, float)],
+        "model_file": file_digest(resolve_model_file(cfg.robot.model_file)),
+    }
+    sources = (SIMULATE_MODULE, *controllers.controller_modules([run]))
+    return make_key(stage, task, None, sources)
+
+
+def outcome_problem(out: RunOutcome) -> str | None:
+    """Why a stored outcome does not hold a consistent log, or ``None``."""
+    n = out.t.shape[0] if out.t.ndim == 1 else -1
+    for side, a in out.arms.items():
+        for name in ("q", "dq", "tau_cmd"):
+            x = getattr(a, name)
+            if n < 0 or x.shape != (n, NQ) or x.dtype.kind != "f":
+                return f"{side}.{name} has shape {x.shape}; expected ({n}, {NQ}) floats"
+        if a.tau_max.shape != (NQ,):
+            return f"{side}.tau_max has shape {a.tau_max.shape}; expected ({NQ},)"
+    return None
+
+
+def load_outcome(cache: ResultCache, key: CacheKey, run: TransportRunConfig) -> RunOutcome | None:
+    """A stored lift of ``run``, or ``None`` (stored without its config: put back here)."""
+    hit = cache.load(key, RunOutcome, outcome_problem)
+    return None if hit is None else hit._replace(run=run)
+
+
+def store_outcome(cache: ResultCache, key: CacheKey, out: RunOutcome) -> None:
+    """Stores a lift; its run's config is the key's, not part of the entry."""
+    cache.store(key, out._replace(run=out.run.name))
+
+
+def rows_problem(rows: Any) -> str | None:
+    """Why stored trial rows are not a list of claim rows, or ``None``."""
+    if not isinstance(rows, list) or not all(isinstance(r, dict) for r in rows):
+        return "not a list of rows"
+    return None
