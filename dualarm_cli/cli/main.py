@@ -60,11 +60,9 @@ def _out(out: Path | None, default: str | None) -> Path | None:
 
 
 def _config_path(config: Path | None, stage: str) -> Path:
-    if config is not None:
-        return config
-    from dualarm_cli.config.resources import experiment_path
+    from dualarm_cli.config.resources import experiment_path, resolve_experiment
 
-    return experiment_path(stage)
+    return resolve_experiment(config) if config is not None else experiment_path(stage)
 
 
 def _stage(

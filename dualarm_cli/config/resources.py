@@ -51,6 +51,35 @@ def experiment_path(stage: str) -> Path:
     return experiments_dir() / STAGES[stage][0]
 
 
+def packaged_experiments() -> list[str]:
+    """Names of the experiment files the package carries (``table1``, ``transport``, …)."""
+    return sorted(p.stem for p in experiments_dir().glob("*.yaml") if p.stem != "profiles")
+
+
+def resolve_experiment(config: Path) -> Path:
+    """``--config``: a file when one exists there, else a packaged experiment by name.
+
+    ``--config table2`` names ``experiments/table2.yaml`` of the package in any folder (as
+    ``dualarm config show table2`` does); a path that does not exist is returned unchanged,
+    for the loader's one-line "file not found".
+
+    Raises:
+        ConfigError: A bare name that is neither a file nor a packaged experiment (the
+            message lists the packaged ones).
+    """
+    from dualarm_cli.errors import ConfigError
+
+    config = Path(config)
+    if config.exists() or config.suffix or len(config.parts) != 1:
+        return config
+    names = packaged_experiments()
+    if config.name in names:
+        return experiments_dir() / f"{config.name}.yaml"
+    raise ConfigError(
+        str(config), "", f"no such file, nor a packaged experiment; those are: {', '.join(names)}"
+    )
+
+
 def default_config(stage: str, overrides: tuple[str, ...] | list[str] = ()) -> Any:
     """The validated default config of a stage, with optional ``--set``-style overrides."""
     import importlib

@@ -244,6 +244,20 @@ def read_entry(path: Path, limit: int = datafile.MAX_BYTES) -> bytes:
     return blob
 
 
+@contextlib.contextmanager
+def cache_beside(results: Path):
+    """Inside the block the default cache is ``<results>/.cache`` (``reproduce --results``
+    keeps its cache with its results); a set ``$DUALARM_CACHE`` still decides."""
+    if os.environ.get(CACHE_ENV, "").strip():
+        yield
+        return
+    os.environ[CACHE_ENV] = str(Path(results) / ".cache")
+    try:
+        yield
+    finally:
+        os.environ.pop(CACHE_ENV, None)
+
+
 class ResultCache:
     """A folder of finished results; ``root=None`` is a disabled cache that stores nothing.
 

@@ -80,6 +80,7 @@ def _reproduce(
         raise ConfigError(
             "--only", "", f"unknown step {unknown[0]!r}; steps are: {', '.join(names)}"
         )
+    from dualarm_cli.runtime.cache import cache_beside
     from dualarm_cli.runtime.outdir import check_output_dir
 
     results = check_output_dir(results, "--results", container=True)
@@ -91,13 +92,16 @@ def _reproduce(
             experiment=experiments / step.experiment,
         )
     done: dict[str, Any] = {"stage": f"reproduce ({profile})"}
-    with Progress(
-        TextColumn("{task.description}"),
-        BarColumn(),
-        TextColumn("{task.completed}/{task.total} steps"),
-        TimeElapsedColumn(),
-        disable=quiet,
-    ) as progress:
+    with (
+        cache_beside(results),
+        Progress(
+            TextColumn("{task.description}"),
+            BarColumn(),
+            TextColumn("{task.completed}/{task.total} steps"),
+            TimeElapsedColumn(),
+            disable=quiet,
+        ) as progress,
+    ):
         task = progress.add_task("reproduce", total=len(steps) + 1)
         for step in steps:
             progress.update(task, description=f"reproduce: {step.name}")

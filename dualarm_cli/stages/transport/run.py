@@ -81,8 +81,8 @@ def read_intervals(path: str, n: int) -> np.ndarray:
         raise ConfigError(
             path,
             field,
-            "file not found (run `dualarm optimize --config experiments/table2.yaml` in this "
-            "folder first, or set it to null to optimize on the spot)",
+            "file not found (run `dualarm optimize --config table2` in this folder first, "
+            "or set it to null to optimize on the spot)",
         )
     if p.stat().st_size > MAX_INTERVALS_BYTES:
         raise ConfigError(path, field, f"larger than {MAX_INTERVALS_BYTES} bytes")
