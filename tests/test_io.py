@@ -196,3 +196,16 @@ def test_write_csv_matches_pandas_on_edge_tables(tmp_path):
     for df in frames:
         write_csv(tmp_path / "ours.csv", df)
         assert (tmp_path / "ours.csv").read_bytes() == _pandas_csv(tmp_path, df)
+
+
+def test_a_markdown_table_shows_a_missing_value_as_an_empty_cell_not_nan():
+    import numpy as np
+    import pandas as pd
+
+    from dualarm_cli.runtime.files import markdown_table
+
+    df = pd.DataFrame({"run": ["a", "b"], "x": [1.23456789, np.nan], "paper": [None, 2.5]})
+    text = markdown_table(df)
+    assert "nan" not in text.lower() and "None" not in text
+    rows = [[c.strip() for c in ln.strip("|").split("|")] for ln in text.splitlines()[2:]]
+    assert rows == [["a", "1.23457", ""], ["b", "", "2.5"]]

@@ -19,7 +19,9 @@ from pydantic import BaseModel
 
 
 def markdown_table(df: pd.DataFrame, floatfmt: str = ".6g") -> str:
-    return df.to_markdown(index=False, floatfmt=floatfmt) + "\n"
+    """``df`` as a Markdown table; a missing value (NaN, None) is an empty cell."""
+    cells = df.astype(object).where(df.notna(), None)
+    return cells.to_markdown(index=False, floatfmt=floatfmt, missingval="") + "\n"
 
 
 #: How every table's floats are written (10 significant digits).
