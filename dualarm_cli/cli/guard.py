@@ -8,6 +8,7 @@ plugin's own traceback follows it); an interruption — Ctrl-C, or a plugin rais
 from __future__ import annotations
 
 import logging
+import sys
 from collections.abc import Callable
 
 import typer
@@ -23,9 +24,26 @@ class State:
     debug = False
 
 
+class _StderrHandler(logging.StreamHandler):
+    """Writes to the ``sys.stderr`` of the moment, not the one it was made with: a live
+    progress display swaps it for a proxy that prints above the bar, so a log line never
+    lands on the bar's line."""
+
+    @property
+    def stream(self):
+        return sys.stderr
+
+    @stream.setter
+    def stream(self, value) -> None:  # the base class sets it; the property decides
+        pass
+
+
 def _setup_logging(quiet: bool) -> None:
     logging.basicConfig(
-        level=logging.WARNING, format="%(levelname)s %(name)s: %(message)s", force=True
+        level=logging.WARNING,
+        format="%(levelname)s %(name)s: %(message)s",
+        handlers=[_StderrHandler()],
+        force=True,
     )
     logging.getLogger("dualarm_cli").setLevel(logging.WARNING if quiet else logging.INFO)
 
