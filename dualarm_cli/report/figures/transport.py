@@ -17,6 +17,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
+from dualarm_cli import paper
 from dualarm_cli.report.figures.legends import pin_best
 from dualarm_cli.sim.dual_scene import SIDES
 
@@ -74,7 +75,7 @@ def figure_10(t, errors: dict, label: str, motion, ylims=None, load=None, releas
         label: The run's legend. motion: ``(start, end)`` of the planned motion [s] (shaded).
         ylims: Limits of the three rows (:func:`shared_limits`), or ``None`` for autoscale.
         load: ``(start, end)`` [s] of the load take-up (the box's weight faded into the
-            controllers' gravity model), drawn hatched.
+            controllers' gravity model), drawn as a light band.
         release_s: When the support stopped carrying the box [s]: the velocity errors'
             short spike there is the contact letting go, marked with a line.
     """
@@ -97,36 +98,41 @@ def figure_10(t, errors: dict, label: str, motion, ylims=None, load=None, releas
         _joints(axes[2, col], t, e.tau, "τ [N·m]", f"({c}) {side} arm: joint torque", motion)
     from matplotlib.patches import Patch
 
-    for row, ax in enumerate(axes.flat):
+    claims = (
+        paper.TRANSPORT.max_position_error_rad,
+        paper.TRANSPORT.max_velocity_error_rad_s,
+    )
+    for i, ax in enumerate(axes.flat):
+        row = i // 2
+        if row < 2:  # the paper's bound on |e1| and on |e2|, both signs
+            for sign in (-1.0, 1.0):
+                ax.axhline(sign * claims[row], color="0.25", lw=0.8, ls="--", zorder=1)
         if load is not None:
-            ax.axvspan(
-                load[0],
-                load[1],
-                facecolor="none",
-                hatch="..",
-                edgecolor="tab:orange",
-                lw=0,
-                zorder=0,
-            )
+            ax.axvspan(load[0], load[1], color="tab:orange", alpha=0.12, lw=0, zorder=0)
         if release_s is not None:
             ax.axvline(release_s, color="tab:red", lw=0.8, ls=":")
         if ylims is not None:
-            ax.set_ylim(ylims[row // 2])
+            ax.set_ylim(ylims[row])
+        if row < 2:  # the bound in view, however far inside it the errors stay
+            lo, hi = ax.get_ylim()
+            ax.set_ylim(min(lo, -1.15 * claims[row]), max(hi, 1.15 * claims[row]))
     handles, _ = axes[0, 0].get_legend_handles_labels()
+    handles.append(
+        plt.Line2D([], [], color="0.25", ls="--", lw=0.8, label="paper's bound (|e1|, |e2|)")
+    )
     handles.append(Patch(facecolor="0.93", label="planned motion"))
     if load is not None:
-        handles.append(
-            Patch(facecolor="none", hatch="..", edgecolor="tab:orange", label="load take-up")
-        )
+        handles.append(Patch(color="tab:orange", alpha=0.12, label="load take-up"))
     if release_s is not None:
         handles.append(
             plt.Line2D(
                 [], [], color="tab:red", ls=":", label=f"support lets go ({release_s:.2f} s)"
             )
         )
-    axes[0, 0].legend(handles=handles, ncol=3, fontsize=7, loc="upper right")
+    # one legend above the panels, off every curve
+    fig.legend(handles=handles, ncol=6, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, 0.955))
     fig.suptitle(f"Figure 10 (a)–(f): {label}", fontsize=11)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 0.93))
     return fig
 
 
