@@ -179,11 +179,18 @@ def figure_10g(paths: dict, motion):
     ax3.set(zlim=(centre[2] - half, centre[2] + half))
     ax3.set_box_aspect((1, 1, 1))
     ax3.set(xlabel="x [m]", ylabel="y [m]", zlabel="z [m]", title="(g) flange paths (world)")
-    ax3.legend(fontsize=7)  # left searching: a 3D axes projects its lines only when drawn
+    # below the 3D box, off its tick labels (a 3D axes projects its lines only when drawn,
+    # so a legend cannot search it for a free corner)
+    handles3, _ = ax3.get_legend_handles_labels()
+    fig.legend(handles=handles3, fontsize=7, ncol=2, loc="lower left", bbox_to_anchor=(0.03, 0))
     ax.set(xlabel="t [s]", ylabel="‖p − p_d‖ [mm]", title="distance of actual from desired flange")
     ax.grid(alpha=0.3)
-    legend = ax.legend(fontsize=7)
-    fig.tight_layout()
+    from matplotlib.patches import Patch
+
+    handles, _ = ax.get_legend_handles_labels()
+    handles.append(Patch(facecolor="0.93", label="planned motion"))
+    legend = ax.legend(handles=handles, fontsize=7)
+    fig.tight_layout(rect=(0, 0.11, 1, 1))
     pin_best(legend)
     return fig
 
