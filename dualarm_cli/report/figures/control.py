@@ -77,7 +77,7 @@ def barrier_figure(t, e1, bounds, label: str):
 
 def gravity_figure(runs: dict, t_full, bounds):
     """Joint-2 and joint-4 errors of the barrier PD with and without the gravity model."""
-    fig, axes = plt.subplots(1, 2, figsize=(12, 3.8))
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.6))
     for ax, j in zip(axes, (1, 3), strict=True):
         for label, (t, e1, _) in runs.items():
             ax.plot(t, e1[:, j], lw=1, label=label)
@@ -85,22 +85,27 @@ def gravity_figure(runs: dict, t_full, bounds):
         ax.plot(t_full, -bounds.ka[:, j], "k:", lw=0.8, label="−k_a")
         ax.set(xlabel="t [s]", ylabel="e1 [rad]", title=f"joint {j + 1}: gravity model or not")
         ax.grid(alpha=0.3)
-    legend = axes[0].legend(fontsize=7)
-    fig.tight_layout()
-    pin_best(legend)
+    # below both panels: inside, it covers the "as printed" run's excursion
+    handles, _ = axes[0].get_legend_handles_labels()
+    fig.legend(handles=handles, fontsize=7, ncol=2, loc="lower center")
+    fig.tight_layout(rect=(0, 0.15, 1, 1))
     return fig
 
 
-def robustness_figure(table: pd.DataFrame):
-    """Worst max |e1| per case and run (log scale); hatched bars are runs that blew up."""
+def robustness_figure(table: pd.DataFrame, labels: dict[str, str] | None = None):
+    """Worst max |e1| per case and run (log scale); hatched bars are runs that blew up.
+
+    ``labels``: legend text per run name (default the names).
+    """
     cases = list(dict.fromkeys(table["case"]))
     runs = list(dict.fromkeys(table["run"]))
-    fig, ax = plt.subplots(figsize=(12, 4.4))
+    labels = labels or {}
+    fig, ax = plt.subplots(figsize=(12, 4.8))
     width = 0.8 / len(runs)
     for i, run in enumerate(runs):
         sub = table[table["run"] == run].set_index("case").reindex(cases)
         x = np.arange(len(cases)) + i * width
-        bars = ax.bar(x, sub["max_abs_e1_rad"], width, label=run)
+        bars = ax.bar(x, sub["max_abs_e1_rad"], width, label=labels.get(run, run))
         stops = sub["outcome"] if "outcome" in sub else sub["status"]
         for bar, status, margin, stop in zip(
             bars, sub["status"], sub["min_barrier_margin_rad"], stops, strict=True
@@ -114,9 +119,10 @@ def robustness_figure(table: pd.DataFrame):
                     xytext=(0, -3),
                     textcoords="offset points",
                     rotation=90,
-                    fontsize=5.5,
+                    fontsize=8,
                     ha="center",
                     va="top",
+                    bbox={"boxstyle": "round,pad=0.15", "fc": "white", "ec": "none", "alpha": 0.8},
                 )
             if margin < 0:
                 bar.set_edgecolor("red")

@@ -82,7 +82,9 @@ def figure_tasks(res: ControlResult) -> list[FigureTask]:
         rows = [res.nominal[n] for n in cfg.robustness_runs] + res.robustness
         tasks.append(
             FigureTask(
-                "figure_robustness", figs.robustness_figure, (tables.robustness_table(rows),)
+                "figure_robustness",
+                figs.robustness_figure,
+                (tables.robustness_table(rows), {r.name: r.label or r.name for r in cfg.all_runs}),
             )
         )
     return tasks
