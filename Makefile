@@ -74,12 +74,12 @@ emulate: $(STAMP)
 test: $(STAMP)
 	$(BIN)/python -m pytest -q -n $(TEST_JOBS) --dist loadgroup
 
-# The layers contract (tests/test_layers.py) runs here too: an import up a layer or a cycle
-# between the package's units fails lint.
+# The layers contract (tests/project/test_layers.py) runs here too: an import up a layer or a
+# cycle between the package's units fails lint.
 lint: $(STAMP)
 	$(BIN)/ruff check dualarm_cli tests benchmarks examples
 	$(BIN)/ruff format --check dualarm_cli tests benchmarks examples
-	$(BIN)/python -m pytest -q -p no:cacheprovider tests/test_layers.py
+	$(BIN)/python -m pytest -q -p no:cacheprovider tests/project/test_layers.py
 
 format: $(STAMP)
 	$(BIN)/ruff format dualarm_cli tests benchmarks examples

@@ -1,7 +1,7 @@
 """Every number the paper states that the project defaults to or compares against.
 
 One source: config defaults, tables, console summaries and ``REPORT.md`` read these names;
-``tests/test_paper.py`` fails when one of the distinctive values below is typed as a
+``tests/project/test_paper.py`` fails when one of the distinctive values below is typed as a
 literal anywhere else in the package. Section and equation numbers are those of the paper,
 "Optimization Control of Cooperative Trajectory towards Dual Arms Based on Time-Varying
 Constrained Output State" (the README cites it in full); where the paper garbles a value the

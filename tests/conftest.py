@@ -3,10 +3,18 @@
 from __future__ import annotations
 
 import os
+from pathlib import Path
 
 import numpy as np
 import pytest
-from figure_support import drafting_figures
+
+# The helper modules of tests/support (on the path through pyproject's `pythonpath`) get
+# pytest's assertion messages too; registered before any of them is imported.
+pytest.register_assert_rewrite(
+    *sorted(path.stem for path in (Path(__file__).parent / "support").glob("*_support.py"))
+)
+
+from figure_support import drafting_figures  # noqa: E402
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 # No test reuses another's results: the result cache is off unless a test points it somewhere.
@@ -43,7 +51,7 @@ def rng():
 
 @pytest.fixture
 def draft_figures():
-    """The test's stage runs build their figures but do not draw them (figure_support.py).
+    """The test's stage runs build their figures but do not draw them (support/figure_support.py).
 
     Only for tests that check no figure's pixels; the file names are still written.
     """

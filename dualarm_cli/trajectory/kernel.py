@@ -8,7 +8,8 @@ of eq (9): the ≈ 25 k floating-point operations of one evaluation and no NumPy
 temporaries. No fastmath; the results differ from the reference by rounding only
 (BLAS/LAPACK sum in their own order): ≈ 1e-14 relative, tested to 1e-12. Loops may be
 rearranged, but each value keeps its operations and their order: the GA trials behind the
-committed tables follow the fitness to the last bit (``tests/test_kernel_recorded.py``).
+committed tables follow the fitness to the last bit
+(``tests/trajectory/test_kernel_recorded.py``).
 
 The functions are plain Python compiled by :func:`dualarm_cli.runtime.jit.kernel` (cached
 on disk beside this file); they call one another, and the knot system of

@@ -1,4 +1,4 @@
-"""Optimizer plugins that break the protocol, one way each (tests/test_registry.py)."""
+"""Optimizer plugins that break the protocol, one way each (tests/plugins/test_registry.py)."""
 
 import numpy as np
 
