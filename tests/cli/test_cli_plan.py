@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pandas as pd
 import pytest
+import typer
+from output_support import check_output, check_outputs
 from typer.testing import CliRunner
 
 from dualarm_cli.cli import app
@@ -36,21 +39,44 @@ def test_plan_writes_outputs_and_meets_tolerances(plan_run):
     assert (wp.groupby("arm").size() == 51).all()
     diff = pd.read_csv(out / "differential_vs_exact.csv")
     assert len(diff) == 51 and (diff["twist_residual_exact"] < 1e-10).all()
-    for name in (
-        "figure_7d.png",
-        "figure_7d.pdf",
-        "manifest.json",
-        "config.yaml",
-        "differential_vs_exact.md",
-        "motion.csv",
-    ):
-        assert (out / name).stat().st_size > 0
+    names = ("figure_7d.png", "figure_7d.pdf", "manifest.json", "config.yaml")
+    check_outputs(out, (*names, "differential_vs_exact.md"))
+    check_output(out / "motion.csv", columns=["arm", "method", "index", "t_s", "dq1", "ddq7"])
 
 
-def test_help_lists_all_stages():
+def _commands(typer_app: typer.Typer) -> list[str]:
+    """The names of the commands and groups registered on ``typer_app``, in order."""
+    names = [
+        info.name or typer.main.get_command_name(info.callback.__name__)
+        for info in typer_app.registered_commands
+    ]
+    return names + [
+        info.name or info.typer_instance.info.name for info in typer_app.registered_groups
+    ]
+
+
+def _listed(help_text: str) -> list[str]:
+    """The command names a help page lists: the first word of a row of its commands panel
+    (rich) or of its indented ``Commands:`` block (plain click)."""
+    return re.findall(r"^(?:│ | {2})([a-z][a-z-]*)  ", help_text, flags=re.MULTILINE)
+
+
+def test_help_lists_every_registered_command_and_each_has_help():
     res = runner.invoke(app, ["--help"])
-    for stage in ("plan", "optimize", "control", "transport"):
-        assert stage in res.output
+    assert res.exit_code == 0, res.output
+    commands = _commands(app)
+    assert {"plan", "optimize", "control", "transport", "config"} <= set(commands)
+    assert _listed(res.output) == commands
+    groups = {info.name: info.typer_instance for info in app.registered_groups}
+    for name in commands:
+        sub = runner.invoke(app, [name, "--help"])
+        assert sub.exit_code == 0, f"dualarm {name} --help: {sub.output}"
+        assert re.search(rf"Usage: \S+ {name} ", sub.output), sub.output
+        if name in groups:  # a group's own commands: listed, each with its help page
+            assert _listed(sub.output) == _commands(groups[name])
+            for leaf in _commands(groups[name]):
+                page = runner.invoke(app, [name, leaf, "--help"])
+                assert page.exit_code == 0, f"dualarm {name} {leaf} --help: {page.output}"
 
 
 def _fails_cleanly(args, match, tmp_path):

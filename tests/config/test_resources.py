@@ -8,12 +8,15 @@ import sys
 import zipfile
 from pathlib import Path
 
+import numpy as np
+import pandas as pd
 import pytest
 import yaml
 from typer.testing import CliRunner
 
 from dualarm_cli.cli import app
 from dualarm_cli.config import resources
+from dualarm_cli.stages.plan import compute_plan
 
 ROOT = Path(__file__).resolve().parents[2]
 runner = CliRunner()
@@ -37,7 +40,19 @@ def test_plan_runs_from_another_folder_without_config(tmp_path):
         timeout=300,
     )
     assert out.returncode == 0, out.stderr
-    assert (tmp_path / "p" / "waypoints.csv").is_file()
+    # the run read the checkout's default experiment, and planned from it
+    default = resources.default_config("plan")
+    run = tmp_path / "p"
+    assert yaml.safe_load((run / "config.yaml").read_text()) == default.model_dump(mode="json")
+    planned = compute_plan(default).waypoints
+    waypoints = pd.read_csv(run / "waypoints.csv")
+    joints = [f"q{j}" for j in range(1, 8)]
+    assert list(waypoints.columns) == ["arm", "index", *joints]
+    for arm, q in (("left", planned.q_left), ("right", planned.q_right)):
+        rows = waypoints[waypoints["arm"] == arm]
+        assert len(q) == default.planner.n_steps + 1
+        assert rows["index"].tolist() == list(range(len(q)))
+        np.testing.assert_allclose(rows[joints].to_numpy(), q, rtol=0, atol=1e-9)
 
 
 def test_config_show_prints_the_resolved_default_and_applies_set():

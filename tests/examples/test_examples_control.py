@@ -9,6 +9,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+from output_support import check_output
 from typer.testing import CliRunner
 
 from dualarm_cli.cli import app
@@ -61,7 +62,7 @@ def test_c_my_controller_is_in_the_control_tables_and_figures(tmp_path, at_root,
         "payload_5kg",
         "sensor_noise",
     }
-    assert (out / "figure_errors_ff_pd.png").is_file()
+    check_output(out / "figure_errors_ff_pd.png", drafted=True)
     # The feed-forward changes the law: its errors differ from the plain PD's.
     assert tracking.loc["ff_pd", "max_abs_e1_rad"] != tracking.loc["pd", "max_abs_e1_rad"]
 

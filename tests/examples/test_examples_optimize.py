@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import pandas as pd
+from output_support import check_output
 from typer.testing import CliRunner
 
 from dualarm_cli.cli import app
@@ -79,7 +80,7 @@ def test_example_b_lands_in_table_1_figure_5_and_the_report(tmp_path, monkeypatc
     assert de["paper_best_fitness"].isna().all() and de["best_fitness"].notna().all()
     history = pd.read_csv(run / "history.csv")
     assert (history["run"] == "DE (scipy)").sum() >= 2  # its per-generation curve
-    assert (run / "figure_5.png").is_file()
+    check_output(run / "figure_5.png", drafted=True)
     res = runner.invoke(app, ["report", "--results", str(tmp_path), "--quiet"])
     assert res.exit_code == 0, res.output
     assert "DE (scipy)" in (tmp_path / "REPORT.md").read_text()

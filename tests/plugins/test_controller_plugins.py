@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import numpy as np
+import pandas as pd
 import pytest
+from output_support import check_output
 from typer.testing import CliRunner
 
 from dualarm_cli.cli import app
@@ -11,6 +13,7 @@ from dualarm_cli.config.control import ControlStageConfig, RunConfig
 from dualarm_cli.control import BLFController, ComputedTorqueController, PDController
 from dualarm_cli.control.blf_pd import paper_gains
 from dualarm_cli.plugins import registry
+from dualarm_cli.robot.model import Arm
 from dualarm_cli.stages.control.run import build_controller, prepare
 
 runner = CliRunner()
@@ -104,19 +107,39 @@ def test_a_bad_controller_string_is_one_line_and_exit_2_before_any_simulation(
 
 
 def test_a_good_plugin_runs_in_the_control_stage(tmp_path, draft_figures):
-    """The plugin's run gets its table row and its error figure (drafted: the stage must
-    save one for it; its pixels are the control stage's figure test's)."""
+    """The plugin's run is simulated under the plug-in's own law (``zero_torque`` commands
+    g(q) and nothing else: the logged torques are the gravity of the logged states) and
+    gets its table row and its error figure (drafted: the stage must save one for it; its
+    pixels are the control stage's figure test's)."""
     runs = (
         "runs=[{name: blf, controller: blf}, {name: pd, controller: pd}, "
         '{name: hold, controller: "plugin_support:zero_torque", required: false}]'
     )
-    args = ["control", "--out", str(tmp_path / "control"), "--quiet", "--no-cache"]
+    out = tmp_path / "control"
+    args = ["control", "--out", str(out), "--quiet", "--no-cache"]
     for item in [*TINY, runs]:
         args += ["--set", item]
     res = runner.invoke(app, args)
     assert res.exit_code == 0, res.output
-    assert "\nhold," in (tmp_path / "control" / "tracking.csv").read_text()
-    assert (tmp_path / "control" / "figure_errors_hold.png").is_file()
+    tracking = pd.read_csv(out / "tracking.csv").set_index("run")
+    assert list(tracking.index) == ["blf", "pd", "hold"]
+    hold = tracking.loc["hold"]
+    assert hold["status"] == "ok" and hold["simulated_s"] == pytest.approx(0.05, abs=0.002)
+    arm = Arm()
+    logs = {}
+    for name in ("hold", "blf"):
+        log = pd.read_csv(out / "timeseries" / "nominal" / f"{name}.csv")
+        q = log[[f"q_j{j}" for j in range(1, 8)]].to_numpy()
+        tau = log[[f"tau_j{j}" for j in range(1, 8)]].to_numpy()
+        logs[name] = tau, np.array([arm.gravity(x) for x in q])
+    tau, gravity = logs["hold"]
+    assert len(tau) >= 5
+    np.testing.assert_allclose(tau, gravity, rtol=1e-8, atol=1e-8)  # the CSV's 10 digits
+    assert hold["peak_torque_nm"] >= np.abs(tau).max() - 1e-8
+    assert hold["peak_torque_nm"] == pytest.approx(np.abs(gravity).max(), rel=0.05)
+    tau, gravity = logs["blf"]  # the check tells the laws apart: the barrier law's differ
+    assert np.abs(tau - gravity).max() > 0.1
+    check_output(out / "figure_errors_hold.png", drafted=True)
 
 
 def test_the_cache_key_of_a_plugin_run_follows_the_plugin_module(tmp_path, monkeypatch):

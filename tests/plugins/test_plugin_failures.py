@@ -17,6 +17,7 @@ import time
 from pathlib import Path
 
 import pytest
+from output_support import check_output
 from typer.testing import CliRunner
 
 from dualarm_cli.cli import app
@@ -160,7 +161,7 @@ def test_a_plugin_without_a_history_draws_no_empty_legend(tmp_path):
     )
     assert proc.returncode == 0, proc.stderr
     assert "No artists with labels" not in proc.stderr + proc.stdout
-    assert (tmp_path / "o" / "figure_fitness.png").is_file()
+    check_output(tmp_path / "o" / "figure_fitness.png")
 
 
 def _dualarm() -> list[str]:

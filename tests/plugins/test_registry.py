@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from output_support import check_output
 from typer.testing import CliRunner
 
 import dualarm_cli as da
@@ -94,7 +95,7 @@ def test_a_good_plugin_gets_a_table_row_and_a_curve(tmp_path, draft_figures):
     assert trials["evaluations"].tolist() == [200, 200]  # counted by the runner
     history = pd.read_csv(tmp_path / "history.csv")
     assert set(history["run"]) == {"plugins_bad:good"} and len(history) == 2 * 4
-    assert (tmp_path / "figure_fitness.png").is_file()
+    check_output(tmp_path / "figure_fitness.png", drafted=True)
 
 
 def test_register_by_name_and_entry_point_style_resolution():

@@ -8,7 +8,9 @@ import os
 import subprocess
 import sys
 
+import numpy as np
 import pytest
+from output_support import assert_not_blank, colourful_fraction, gif_frames, pixels
 from transport_support import SHORT_LIFT_GROUP
 
 pytest_plugins = ["transport_support"]
@@ -151,5 +153,17 @@ def test_transport_renders_by_default_with_mujoco_gl_unset(short_lift):
     """
     res, out = short_lift
     assert res.returncode == 0, res.stderr
-    assert (out / "figure_9.png").is_file() and (out / "transport.gif").is_file()
     assert "GLFW" not in res.stderr and "DISPLAY" not in res.stderr
+    # Figure 9: rendered frames in a drawn figure; the arms (orange) and the box (blue) show,
+    # where black or blank frames would leave only the grey titles on white.
+    figure = pixels(out / "figure_9.png")
+    assert_not_blank(figure, "figure_9.png")
+    assert colourful_fraction(figure) > 0.01, colourful_fraction(figure)
+    # the animation (160 x 120 in the short lift): frames of the scene, changing as it moves
+    frames = gif_frames(out / "transport.gif")
+    assert len(frames) >= 5 and frames[0].shape == (120, 160, 3)
+    for k, frame in enumerate(frames):
+        assert_not_blank(frame, f"transport.gif frame {k}", min_fraction=0.2)
+        assert colourful_fraction(frame) > 0.01, (k, colourful_fraction(frame))
+    changes = [np.abs(f.astype(int) - frames[0].astype(int)).mean() for f in frames[1:]]
+    assert max(changes) > 0.5, changes  # the lift moves the picture

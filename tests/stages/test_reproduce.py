@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from output_support import check_output
 from typer.testing import CliRunner
 
 from dualarm_cli.cli import app
@@ -91,8 +92,8 @@ def test_runs_the_steps_in_order_and_writes_the_report(workspace, draft_figures)
         ],
     )
     assert res.exit_code == 0, res.output
-    assert (results / "plan" / "waypoints.csv").is_file()
-    assert (results / "optimize" / "table1" / "table1.csv").is_file()
+    check_output(results / "plan" / "waypoints.csv", columns=["arm", "index", "q1", "q7"])
+    check_output(results / "optimize" / "table1" / "table1.csv", columns=["run", "best_fitness"])
     report = (results / "REPORT.md").read_text()
     assert "### Table 1" in report and "## Control, single arm" not in report
     assert "Not run." in report  # control and transport were not asked for
@@ -119,5 +120,5 @@ def test_a_bad_step_stops_with_one_line_and_keeps_finished_steps(workspace, draf
     )
     assert res.exit_code == 2
     assert "optimizer.generations" in res.output and "Traceback" not in res.output
-    assert (results / "plan" / "summary.json").is_file()
+    check_output(results / "plan" / "summary.json")
     assert not (results / "optimize").exists() and not (results / "REPORT.md").exists()

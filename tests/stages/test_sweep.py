@@ -6,6 +6,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+from output_support import check_output, check_outputs
 from typer.testing import CliRunner
 
 from dualarm_cli.cli import app
@@ -68,15 +69,15 @@ def test_a_sweep_on_a_local_dask_cluster_equals_the_local_process_result(
     assert local[["seed", "optimizer.scheme"]].values.tolist() == [[0, 1], [0, 3], [1, 1], [1, 3]]
     results = [c for c in local.columns if not is_timing_column(c)]
     assert "time_s" not in local.columns  # timings live in timings.csv, not in the table
-    assert (tmp_path / "local" / "timings.csv").is_file()
+    check_output(tmp_path / "local" / "timings.csv", columns=["table", "column", "value"])
     pd.testing.assert_frame_equal(local[results], dask[results])
     # the trials went through the cluster's scheduler; their execution times arrive with
     # the workers' heartbeats, so they may not be in yet and are not asserted
     ran = cluster.scheduler.task_prefixes.get("run")
     assert ran is not None, cluster.scheduler.task_prefixes
     assert local["best_fitness"].nunique() == 4
-    for name in ("sweep.md", "figure_sweep.png", "figure_sweep.pdf", "summary.json"):
-        assert (tmp_path / "dask" / name).is_file(), name
+    names = ("sweep.md", "figure_sweep.png", "figure_sweep.pdf", "summary.json")
+    check_outputs(tmp_path / "dask", names, drafted=True)
 
 
 def test_a_grid_point_is_the_same_trial_as_dualarm_optimize(tmp_path, draft_figures):

@@ -9,6 +9,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from output_support import check_output
 from typer.testing import CliRunner
 
 from dualarm_cli.cli import app
@@ -60,7 +61,7 @@ def test_writes_figure_8_tables_time_series_and_summary(short_run):
         "timeseries/nominal/blf.csv",
         "timeseries/payload_10kg/pd.csv",
     ):
-        assert (out / name).stat().st_size > 0, name
+        check_output(out / name)
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["status"] == "ok" and manifest["seed"] == 0
     summary = json.loads((out / "summary.json").read_text())
@@ -173,7 +174,7 @@ def test_a_required_run_that_blows_up_exits_2_and_keeps_its_log(tmp_path, draft_
     assert last_q[["q_j2", "q_j4", "q_j6"]].max() >= 2.0944  # the failing step is kept
     tracking = pd.read_csv(out / "tracking.csv").set_index("run")
     assert tracking.loc["blf", "status"] == "failed (joint_limit)"
-    assert (out / "figure_8.png").stat().st_size > 0
+    check_output(out / "figure_8.png", drafted=True)
 
 
 def test_bad_config_exits_2_with_one_line(tmp_path):

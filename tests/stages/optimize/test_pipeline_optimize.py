@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from output_support import check_output
 from typer.testing import CliRunner
 
 from dualarm_cli.cli import app
@@ -77,7 +78,7 @@ def test_table1_outputs(table1):
         "manifest.json",
         "config.yaml",
     ):
-        assert (table1 / name).is_file(), name
+        check_output(table1 / name)
     t1 = pd.read_csv(table1 / "table1.csv")
     paper_runs = {"improved", "ESGA", "SGA", "improved (minimize)"}
     assert set(t1["run"]) == paper_runs | {"gradient (reference)", "cma-es (reference)"}

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
+from output_support import check_output
 from PIL import Image
 from transport_support import EXPERIMENT, SHORT, SHORT_LIFT_GROUP, sets
 from typer.testing import CliRunner
@@ -70,7 +71,7 @@ def test_writes_figures_9_10_the_table_the_animation_and_the_summary(short_lift)
         "timeseries/blf.csv",
         "timeseries/blf_box.csv",
     ):
-        assert (out / name).stat().st_size > 0, name
+        check_output(out / name)
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["status"] == "ok" and manifest["seed"] == 0
     with Image.open(out / "transport.gif") as gif:
@@ -160,7 +161,7 @@ def test_without_gl_everything_but_the_frames_is_written_with_one_warning(tmp_pa
         "manifest.json",
         "timeseries/blf.csv",
     ):
-        assert (out / name).is_file(), name
+        check_output(out / name)
     assert not list(out.glob("figure_9*")) and not (out / "transport.gif").exists()
     summary = json.loads((out / "summary.json").read_text())
     assert "unavailable" in summary["rendering"] and summary["slave_method"] == "differential"
@@ -192,7 +193,7 @@ def test_a_required_run_that_blows_up_exits_2_and_keeps_its_log(tmp_path, draft_
     assert set(table.loc["blowup", "status"]) == {"failed (nan)"}
     partial = pd.read_csv(out / "timeseries/blowup.csv")
     assert 1.9 < partial["t_s"].iloc[-1] < 2.0 + 1e-9
-    assert (out / "figure_10.png").is_file()
+    check_output(out / "figure_10.png", drafted=True)
 
 
 def _short_config(*extra: str) -> TransportStageConfig:

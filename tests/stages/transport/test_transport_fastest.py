@@ -11,12 +11,15 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+import pandas as pd
 import pytest
+import yaml
 from typer.testing import CliRunner
 
 from dualarm_cli import paper
 from dualarm_cli.cli import app
 from dualarm_cli.config.profiles import load_profile
+from dualarm_cli.stages.transport.tables import PAPER_CLAIMS
 
 ROOT = Path(__file__).resolve().parents[3]
 EXPERIMENT = ROOT / "experiments/transport_fastest.yaml"
@@ -52,15 +55,25 @@ def test_the_fastest_lift_is_shorter_than_the_papers_and_the_verdict_is_boolean(
     verdict = summary["lift_vs_paper"]
     paper_s = paper.TRANSPORT.motion_end_s - paper.TRANSPORT.motion_start_s
     assert verdict["paper_motion_time_s"] == pytest.approx(paper_s)
-    assert 0.0 < verdict["motion_time_s"] < verdict["paper_motion_time_s"]
-    assert verdict["faster_than_paper"] is True
-    assert "gradient" in verdict["intervals_source"]
-    for key in ("faster_than_paper", "lifts_faster_than_paper_within_bounds"):
-        assert isinstance(verdict[key], bool)
+    # the motion is the reference's gradient intervals (read, not optimized on the spot),
+    # times the experiment's time scale: its sum, to the summary's 4 decimals
+    (csv,) = [s.partition("=")[2] for s in sets if s.startswith("motion.intervals_csv=")]
+    intervals = pd.read_csv(csv)["interval_s"]
+    assert len(intervals) == 50 and (intervals > 0).all()
+    scale = yaml.safe_load((out / "config.yaml").read_text())["motion"]["time_scale"]
+    assert verdict["intervals_source"] == f"file {csv}"
+    assert verdict["motion_time_s"] == pytest.approx(intervals.sum() * scale, abs=6e-5)
+    assert verdict["motion_time_s"] < paper_s and verdict["faster_than_paper"] is True
     run = verdict["runs"]["blf_fair"]
-    assert isinstance(run["within_paper_bounds"], bool)
+    assert set(run["paper_bounds_met"]) == set(PAPER_CLAIMS)
     assert all(isinstance(v, bool) for v in run["paper_bounds_met"].values())
-    assert verdict["lifts_faster_than_paper_within_bounds"] == (
+    assert run["within_paper_bounds"] is (
+        all(run["paper_bounds_met"].values()) and run["meets"]["rise"]
+    )
+    assert verdict["runs_within_paper_bounds"] == (
+        ["blf_fair"] if run["within_paper_bounds"] else []
+    )
+    assert verdict["lifts_faster_than_paper_within_bounds"] is (
         run["within_paper_bounds"] and verdict["faster_than_paper"]
     )
     # the motion alone (the optimized intervals' sum), not the run with its holds
