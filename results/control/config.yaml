@@ -130,6 +130,7 @@ runs:
   required: false
   label: proposed at the PD's linear gains, no gravity model
   pd_gains: tuned
+extra_runs: []
 baseline_run: pd
 proposed_run: blf
 model_based_run: computed_torque
@@ -174,4 +175,5 @@ robustness:
   noise:
     q_std_rad: 0.0005
     dq_std_rad_s: 0.02
+  include_extra_runs: true
 seed: 0

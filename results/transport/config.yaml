@@ -222,6 +222,7 @@ runs:
   required: false
   label: computed torque, half box
   box_model: half_at_grasp
+extra_runs: []
 proposed_run: blf
 baseline_run: pd
 render:

@@ -190,6 +190,7 @@ runs:
   required: false
   label: proposed (paper's gains), half box
   box_model: half_at_grasp
+extra_runs: []
 proposed_run: blf_fair
 baseline_run: pd
 render:
