@@ -24,6 +24,15 @@ runs:
      label: "PD without gravity model"}
   - {name: blf_fair, controller: blf, gains: fair,   # K_f = PD's inertia, k2 = 20, k1 + s = 5
      label: "proposed at the tuned PD's linear gains + g(q)"}
+  # the ablation at the PD's gains: which of the law's two terms beyond its linear part
+  # (the barrier term A, the adaptive term v) makes the difference; adaptive_only is the
+  # fair comparator, a PID whose integral is the law's own leaky one (docs/control.md §7)
+  - {name: blf_fair_pid, controller: blf, gains: fair, blf_terms: adaptive_only,
+     label: "PID: the PD's gains + the law's leaky integral + g(q)"}
+  - {name: blf_fair_barrier_only, controller: blf, gains: fair, blf_terms: barrier_only,
+     label: "the law at the PD's gains, barrier only + g(q)"}
+  - {name: blf_fair_neither, controller: blf, gains: fair, blf_terms: neither,
+     label: "the law at the PD's gains, neither term + g(q)"}
   - {name: blf_fair_no_gravity, controller: blf, gains: fair, gravity_compensation: false,
      required: false, label: "proposed at the PD's linear gains, no gravity model"}
 baseline_run: pd
@@ -31,7 +40,8 @@ proposed_run: blf
 model_based_run: computed_torque
 robustness:
   enabled: true
-  runs: [pd, pd_matched, blf, blf_fair, computed_torque]
+  runs: [pd, pd_matched, blf, blf_fair, blf_fair_pid, blf_fair_barrier_only, blf_fair_neither,
+         computed_torque]
   disturbance:             # tau_d = a sin(w t) + b [t >= t_step]; 5 % of each torque limit
     sine_amplitude_nm: [16.0, 16.0, 8.8, 8.8, 5.5, 2.0, 2.0]
     sine_frequency_rad_s: 2.0

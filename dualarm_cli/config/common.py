@@ -52,6 +52,12 @@ class BaseRunConfig(StrictModel):
         "default), or 'fair': K_f, k2, k1 mapped so the law's linear part equals the tuned "
         "PD's (dualarm_cli.control.fair_gains).",
     )
+    blf_terms: Literal["both", "barrier_only", "adaptive_only", "neither"] = Field(
+        "both",
+        description="blf only: which of the law's two terms beyond its linear part run — the "
+        "barrier term A and the adaptive term v̂ (an ablation; 'adaptive_only' is a PID whose "
+        "integral is the law's leaky one).",
+    )
     required: bool = Field(True, description="The stage fails (exit 2) if this run blows up.")
     label: str | None = Field(None, max_length=80, description="Legend text; default the name.")
 
@@ -66,6 +72,13 @@ class BaseRunConfig(StrictModel):
                 "computed_torque always uses the full model, gravity included",
                 "controller",
                 "gravity_compensation",
+            )
+        if self.blf_terms != "both" and self.controller != "blf":
+            raise CrossFieldError(
+                f"blf_terms switches the barrier law's terms; it applies to controller 'blf' "
+                f"only, not {self.controller!r}",
+                "blf_terms",
+                "controller",
             )
         if self.gains == "fair" and self.controller != "blf":
             raise CrossFieldError(

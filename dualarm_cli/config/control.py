@@ -264,7 +264,17 @@ class RobustnessConfig(StrictModel):
 
     enabled: bool = True
     runs: list[RunName] = Field(
-        ["pd", "pd_matched", "blf", "blf_fair", "computed_torque"], min_length=1
+        [
+            "pd",
+            "pd_matched",
+            "blf",
+            "blf_fair",
+            "blf_fair_pid",
+            "blf_fair_barrier_only",
+            "blf_fair_neither",
+            "computed_torque",
+        ],
+        min_length=1,
     )
     disturbance: DisturbanceConfig = DisturbanceConfig()
     payload: PayloadConfig = PayloadConfig()
@@ -304,6 +314,27 @@ def _default_runs() -> list[RunConfig]:
             controller="blf",
             gains="fair",
             label="proposed at the tuned PD's linear gains + g(q)",
+        ),
+        RunConfig(
+            name="blf_fair_pid",
+            controller="blf",
+            gains="fair",
+            blf_terms="adaptive_only",
+            label="PID: the PD's gains + the law's leaky integral + g(q)",
+        ),
+        RunConfig(
+            name="blf_fair_barrier_only",
+            controller="blf",
+            gains="fair",
+            blf_terms="barrier_only",
+            label="the law at the PD's gains, barrier only + g(q)",
+        ),
+        RunConfig(
+            name="blf_fair_neither",
+            controller="blf",
+            gains="fair",
+            blf_terms="neither",
+            label="the law at the PD's gains, neither term + g(q)",
         ),
         RunConfig(
             name="blf_fair_no_gravity",

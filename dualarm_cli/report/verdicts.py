@@ -282,11 +282,28 @@ def beyond_rows(root: Path) -> list[Verdict]:
         e_pd = (nominal.get(peers.get("pd"), {}) or {}).get("max_abs_e1_rad")
         rows.append(
             Verdict(
-                f"beyond: the law at the tuned PD's linear gains ({name}) beats that PD",
+                f"beyond: the law at the tuned PD's linear gains ({name}) beats that PD "
+                "(the law also has a leaky integral the PD lacks)",
                 "—",
                 f"in {len(wins)} of {len(cases)} cases; nominal max |e1| "
                 f"{_fmt(e_fair, 3)} vs {_fmt(e_pd, 3)} rad",
                 "yes" if cases and len(wins) == len(cases) else ("partly" if wins else "no"),
+                "docs/control.md#7-the-law-at-the-tuned-pds-gains-fair-gains",
+            )
+        )
+    ab = (_json(root / "control" / "summary.json") or {}).get("ablation") or {}
+    for name, a in ab.items():
+        cases = a.get("cases", {})
+        gains = {c: e.get("barrier_gain") for c, e in cases.items()}
+        helped = [c for c, g in gains.items() if g is not None and g > 0]
+        shown = ", ".join(f"{c} {g:+.1%}" for c, g in gains.items() if g is not None)
+        rows.append(
+            Verdict(
+                f"beyond: the barrier term on top of the fair PID ({name} against "
+                f"{a.get('variants', {}).get('adaptive_only')}: same gains, same leaky integral)",
+                "—",
+                f"max |e1| lower in {len(helped)} of {len(gains)} cases ({shown})",
+                "yes" if gains and len(helped) == len(gains) else ("partly" if helped else "no"),
                 "docs/control.md#7-the-law-at-the-tuned-pds-gains-fair-gains",
             )
         )

@@ -12,6 +12,7 @@ their torque probed before any simulation: a bad one is one :class:`PluginError`
 from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
+from dataclasses import replace
 from importlib.metadata import entry_points
 from typing import Any, NamedTuple
 
@@ -108,6 +109,16 @@ def box_models(
     )
 
 
+def with_terms(gains, terms: str):
+    """The barrier law's gains with only ``terms`` of its barrier term A and adaptive term
+    v̂ kept (``both``, ``barrier_only``, ``adaptive_only``, ``neither``): the ablation."""
+    if terms in ("adaptive_only", "neither"):
+        gains = replace(gains, barrier_gain=0.0)
+    if terms in ("barrier_only", "neither"):
+        gains = replace(gains, adaptive_law="none")
+    return gains
+
+
 def make_context(
     run: BaseRunConfig,
     controllers: ControllersConfig,
@@ -126,6 +137,7 @@ def make_context(
     blf_gains = controllers.blf.to_gains(len(arms))
     if run.gains == "fair":
         blf_gains = fair_gains(blf_gains, pd_gains, bounds)
+    blf_gains = with_terms(blf_gains, getattr(run, "blf_terms", "both"))
     return ControllerContext(
         run_name=run.name,
         arms=tuple(arms),

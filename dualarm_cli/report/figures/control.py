@@ -92,7 +92,11 @@ def gravity_figure(runs: dict, t_full, bounds):
     return fig
 
 
-def robustness_figure(table: pd.DataFrame, labels: dict[str, str] | None = None):
+def robustness_figure(
+    table: pd.DataFrame,
+    labels: dict[str, str] | None = None,
+    title: str = "Robustness",
+):
     """Worst max |e1| per case and run (log scale); hatched bars are runs that blew up.
 
     ``labels``: legend text per run name (default the names).
@@ -131,7 +135,7 @@ def robustness_figure(table: pd.DataFrame, labels: dict[str, str] | None = None)
     ax.set(
         yscale="log",
         ylabel="max |e1| over joints [rad]",
-        title="Robustness (hatched: stopped — barrier left or joint limit)",
+        title=f"{title} (hatched: stopped — barrier left or joint limit)",
     )
     from matplotlib.patches import Patch
 

@@ -28,6 +28,14 @@ def _write_labelled(run_dir, name: str, df) -> None:
     run_dir.write_text(f"{name}.md", markdown_table(label_stopped(shown, UNTIL_STOP), ".4g"))
 
 
+_TERM_LABELS = {
+    "both": "both terms (the law)",
+    "barrier_only": "barrier term only",
+    "adaptive_only": "leaky integral only (the PID)",
+    "neither": "neither (PD part only)",
+}
+
+
 def figure_tasks(res: ControlResult) -> list[FigureTask]:
     """Every figure of the stage with its arrays, the costliest first (``error_pair`` and
     the gravity figure place their legends over every sample)."""
@@ -87,6 +95,16 @@ def figure_tasks(res: ControlResult) -> list[FigureTask]:
                 (tables.robustness_table(rows), {r.name: r.label or r.name for r in cfg.all_runs}),
             )
         )
+    ablation = tables.ablation_table(res)
+    if not ablation.empty:  # the law's terms on and off, drawn as the robustness chart is
+        terms = ablation.assign(status=ablation["outcome"], run=ablation["terms"])
+        tasks.append(
+            FigureTask(
+                "figure_ablation",
+                figs.robustness_figure,
+                (terms, _TERM_LABELS, "The law at the PD's gains: its terms on and off"),
+            )
+        )
     return tasks
 
 
@@ -110,6 +128,9 @@ def write_outputs(run_dir, res: ControlResult, jobs: int = 1) -> dict:
         if res.robustness:
             rows = list(res.nominal[n] for n in cfg.robustness_runs) + res.robustness
             _write_labelled(run_dir, "robustness", tables.robustness_table(rows))
+        ablation = tables.ablation_table(res)
+        if not ablation.empty:
+            run_dir.write_table("ablation", ablation)
         gains = cfg.controllers.blf.to_gains()
         run_dir.write_table("stability", tables.stability_table(setup, gains), floatfmt=".4g")
         run_dir.write_table(

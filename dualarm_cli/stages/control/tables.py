@@ -199,6 +199,7 @@ def summary(res: ControlResult, labels: dict[str, str]) -> dict[str, Any]:
             "kd_nms_rad": res.setup.pd_gains.kd.round(3).tolist(),
         },
         "fair_gains": fair_gains_comparison(res),
+        "ablation": ablation(res),
         "failures": failures,
     }
 
@@ -223,7 +224,7 @@ def fair_gains_comparison(res: ControlResult) -> dict[str, Any]:
     (same gravity setting) in every case both ran: max |e1|, margin, outcome, winner."""
     setup, cfg = res.setup, res.setup.cfg
     out: dict[str, Any] = {}
-    for fair in (r for r in cfg.all_runs if r.gains == "fair"):
+    for fair in (r for r in cfg.all_runs if r.gains == "fair" and r.blf_terms == "both"):
         peers = {"fair": fair.name}
         for role, pick in (
             ("pd", lambda r: r.controller == "pd" and r.pd_gains == "tuned"),
@@ -255,3 +256,70 @@ def fair_gains_comparison(res: ControlResult) -> dict[str, Any]:
             "fair_wins_in": [c for c, e in cases.items() if e["winner"] == fair.name],
         }
     return out
+
+
+#: The ablation's variants of the law, by ``blf_terms``: what each keeps beyond K2 e2.
+TERMS = ("both", "barrier_only", "adaptive_only", "neither")
+
+
+def ablation(res: ControlResult) -> dict[str, Any]:
+    """The law at the PD's gains with each of its two terms on or off, case by case.
+
+    For each full ``gains: fair`` run, the fair runs with the same gravity setting and each
+    other ``blf_terms`` are its variants; per case their max |e1| [rad] and outcome, and
+    what the barrier term adds on top of the PID (``adaptive_only``, the law's leaky
+    integral kept): ``barrier_gain = 1 − e(both) / e(adaptive_only)`` (> 0: the barrier
+    lowers the error). Only cases every variant ran are kept.
+    """
+    cfg = res.setup.cfg
+    out: dict[str, Any] = {}
+    for full in (r for r in cfg.all_runs if r.gains == "fair" and r.blf_terms == "both"):
+        variants = {"both": full.name}
+        for r in cfg.all_runs:
+            same = r.gains == "fair" and r.gravity_compensation == full.gravity_compensation
+            if same and r.blf_terms != "both":
+                variants.setdefault(r.blf_terms, r.name)
+        if "adaptive_only" not in variants:
+            continue
+        by_case: dict[str, dict[str, Any]] = {"nominal": {}}
+        for term, name in variants.items():
+            by_case["nominal"][term] = _entry(res.nominal[name])
+        for o in res.robustness:
+            for term, name in variants.items():
+                if o.run == name:
+                    by_case.setdefault(o.case, {})[term] = _entry(o)
+        cases = {}
+        for case, entries in by_case.items():
+            if set(entries) != set(variants):
+                continue
+            e_both = entries["both"]["max_abs_e1_rad"]
+            e_pid = entries["adaptive_only"]["max_abs_e1_rad"]
+            cases[case] = {
+                **entries,
+                "barrier_gain": round(1.0 - e_both / e_pid, 4) if e_pid > 0 else None,
+                "winner": _winner({variants[t]: e for t, e in entries.items()}),
+            }
+        out[full.name] = {"variants": variants, "cases": cases}
+    return out
+
+
+def ablation_table(res: ControlResult) -> pd.DataFrame:
+    """:func:`ablation` as rows: run, case, terms, the variant's run, max |e1|, outcome."""
+    rows = []
+    for full, a in ablation(res).items():
+        for case, entries in a["cases"].items():
+            for term in (t for t in TERMS if t in entries):
+                e = entries[term]
+                rows.append(
+                    {
+                        "law": full,
+                        "case": case,
+                        "terms": term,
+                        "run": a["variants"][term],
+                        "max_abs_e1_rad": e["max_abs_e1_rad"],
+                        "min_barrier_margin_rad": e["min_barrier_margin_rad"],
+                        "outcome": e["outcome"],
+                        "barrier_gain": entries["barrier_gain"],
+                    }
+                )
+    return pd.DataFrame(rows)
