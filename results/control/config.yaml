@@ -71,6 +71,7 @@ runs:
   settings: {}
   gravity_compensation: true
   gains: configured
+  blf_terms: both
   required: true
   label: PD (pole placement) + g(q)
   pd_gains: tuned
@@ -79,6 +80,7 @@ runs:
   settings: {}
   gravity_compensation: true
   gains: configured
+  blf_terms: both
   required: true
   label: proposed (BLF-PD) + g(q)
   pd_gains: tuned
@@ -87,6 +89,7 @@ runs:
   settings: {}
   gravity_compensation: true
   gains: configured
+  blf_terms: both
   required: true
   label: computed torque
   pd_gains: tuned
@@ -95,6 +98,7 @@ runs:
   settings: {}
   gravity_compensation: true
   gains: configured
+  blf_terms: both
   required: true
   label: PD with the proposed law's linear gains + g(q)
   pd_gains: blf_linear
@@ -103,6 +107,7 @@ runs:
   settings: {}
   gravity_compensation: false
   gains: configured
+  blf_terms: both
   required: false
   label: proposed, as printed (no gravity model)
   pd_gains: tuned
@@ -111,6 +116,7 @@ runs:
   settings: {}
   gravity_compensation: false
   gains: configured
+  blf_terms: both
   required: false
   label: PD without gravity model
   pd_gains: tuned
@@ -119,14 +125,43 @@ runs:
   settings: {}
   gravity_compensation: true
   gains: fair
+  blf_terms: both
   required: true
   label: proposed at the tuned PD's linear gains + g(q)
+  pd_gains: tuned
+- name: blf_fair_pid
+  controller: blf
+  settings: {}
+  gravity_compensation: true
+  gains: fair
+  blf_terms: adaptive_only
+  required: true
+  label: 'PID: the PD''s gains + the law''s leaky integral + g(q)'
+  pd_gains: tuned
+- name: blf_fair_barrier_only
+  controller: blf
+  settings: {}
+  gravity_compensation: true
+  gains: fair
+  blf_terms: barrier_only
+  required: true
+  label: the law at the PD's gains, barrier only + g(q)
+  pd_gains: tuned
+- name: blf_fair_neither
+  controller: blf
+  settings: {}
+  gravity_compensation: true
+  gains: fair
+  blf_terms: neither
+  required: true
+  label: the law at the PD's gains, neither term + g(q)
   pd_gains: tuned
 - name: blf_fair_no_gravity
   controller: blf
   settings: {}
   gravity_compensation: false
   gains: fair
+  blf_terms: both
   required: false
   label: proposed at the PD's linear gains, no gravity model
   pd_gains: tuned
@@ -141,6 +176,9 @@ robustness:
   - pd_matched
   - blf
   - blf_fair
+  - blf_fair_pid
+  - blf_fair_barrier_only
+  - blf_fair_neither
   - computed_torque
   disturbance:
     sine_amplitude_nm:

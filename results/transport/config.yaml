@@ -163,6 +163,7 @@ runs:
   settings: {}
   gravity_compensation: true
   gains: configured
+  blf_terms: both
   required: true
   label: proposed (BLF-PD), half box
   box_model: half_at_grasp
@@ -171,6 +172,7 @@ runs:
   settings: {}
   gravity_compensation: true
   gains: configured
+  blf_terms: both
   required: true
   label: PD (pole placement), half box
   box_model: half_at_grasp
@@ -179,6 +181,7 @@ runs:
   settings: {}
   gravity_compensation: true
   gains: fair
+  blf_terms: both
   required: true
   label: proposed at the tuned PD's linear gains, half box
   box_model: half_at_grasp
@@ -187,6 +190,7 @@ runs:
   settings: {}
   gravity_compensation: true
   gains: configured
+  blf_terms: both
   required: false
   label: proposed, box unknown
   box_model: none
@@ -195,6 +199,7 @@ runs:
   settings: {}
   gravity_compensation: true
   gains: fair
+  blf_terms: both
   required: false
   label: proposed at PD's linear gains, box unknown
   box_model: none
@@ -203,6 +208,7 @@ runs:
   settings: {}
   gravity_compensation: true
   gains: fair
+  blf_terms: both
   required: false
   label: proposed at PD's linear gains, box weighed
   box_model: estimated
@@ -211,6 +217,7 @@ runs:
   settings: {}
   gravity_compensation: true
   gains: configured
+  blf_terms: both
   required: false
   label: PD, box unknown
   box_model: none
@@ -219,6 +226,7 @@ runs:
   settings: {}
   gravity_compensation: true
   gains: configured
+  blf_terms: both
   required: false
   label: computed torque, half box
   box_model: half_at_grasp

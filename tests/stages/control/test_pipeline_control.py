@@ -50,6 +50,9 @@ def test_writes_figure_8_tables_time_series_and_summary(short_run):
         "figure_barrier.png",
         "figure_gravity.png",
         "figure_robustness.png",
+        "figure_ablation.png",
+        "ablation.csv",
+        "ablation.md",
         "tracking.csv",
         "tracking.md",
         "robustness.csv",
@@ -73,6 +76,9 @@ def test_writes_figure_8_tables_time_series_and_summary(short_run):
         "blf_as_printed",
         "pd_no_gravity",
         "blf_fair",
+        "blf_fair_pid",
+        "blf_fair_barrier_only",
+        "blf_fair_neither",
         "blf_fair_no_gravity",
     }
     tracking = pd.read_csv(out / "tracking.csv")
