@@ -9,6 +9,7 @@ them, and with them numba, on the first evaluation.
 
 from __future__ import annotations
 
+from functools import cache
 from typing import NamedTuple
 
 import numpy as np
@@ -54,6 +55,16 @@ SCALARS = ("vmax", "amax", "w_time", "w_jerk", "w_velocity", "w_acceleration", "
 VMAX, AMAX, W_TIME, W_JERK, W_VELOCITY, W_ACCELERATION, GAUSS0 = range(7)
 
 
+@cache
+def _kernels():
+    """The compiled fitness and gradient entry points, imported (with numba) on first use
+    and then held: the fitness calls this once per evaluation batch."""
+    from dualarm_cli.trajectory.kernel import _fitness_rows
+    from dualarm_cli.trajectory.kernel_gradient import _value_gradient_rows
+
+    return _fitness_rows, _value_gradient_rows
+
+
 def inputs(q_moving: np.ndarray, basis: tuple[np.ndarray, ...], cfg) -> KernelInputs:
     """Kernel inputs from the moving waypoints (n + 1, J), the fitness's basis tables
     ``(bv, ba, bj)`` and its settings (limits and weights, read by attribute)."""
@@ -91,7 +102,7 @@ def parts(fit, intervals: np.ndarray) -> np.ndarray | None:
     """
     if not use_numba():
         return None
-    from dualarm_cli.trajectory.kernel import _fitness_rows  # imports numba
+    fitness_rows, _ = _kernels()
 
     h = np.ascontiguousarray(intervals, dtype=float)
     if h.ndim == 1:
@@ -102,7 +113,7 @@ def parts(fit, intervals: np.ndarray) -> np.ndarray | None:
         )
     k = fit.kernel_inputs
     out = np.empty((5, len(h)))
-    if _fitness_rows(h, k.q, k.tables, k.scalars, k.program, out):
+    if fitness_rows(h, k.q, k.tables, k.scalars, k.program, out):
         raise DualarmError(
             "every time interval must be a finite number > 0 s (or the spline system "
             "is not positive definite)"
@@ -119,11 +130,11 @@ def value_and_gradient(fit, intervals: np.ndarray):
     """
     if not use_numba():
         return None
-    from dualarm_cli.trajectory.kernel_gradient import _value_gradient_rows  # imports numba
+    _, value_gradient_rows = _kernels()
 
     h = np.atleast_2d(np.ascontiguousarray(intervals, dtype=float))
     value = parts(fit, h)[0]  # checks the intervals; the value is the fitness's own
     k = fit.kernel_inputs
     grad = np.empty(h.shape)
-    _value_gradient_rows(h, k.q, k.tables, k.scalars, k.program, grad)
+    value_gradient_rows(h, k.q, k.tables, k.scalars, k.program, grad)
     return value, grad

@@ -2,7 +2,7 @@
 
 One lift's outcome depends on the stage config (scene, grasp, box, bounds, controllers'
 gains, simulation settings), the run (controller × box model), the master's time
-intervals and the code that simulates it; its key (:func:`run_key`) holds exactly those —
+intervals and the code that simulates it; its key (:func:`run_keys`) holds exactly those —
 the intervals by value, not the CSV path they were read from, and none of the fields that
 only choose or label runs — so adding a run to an experiment simulates that run alone.
 The lifts over every GA trial (:mod:`.trials`) are cached the same way, as their claim
@@ -27,26 +27,33 @@ NOT_IN_KEY = {"runs", "extra_runs", "proposed_run", "baseline_run", "render", "s
 SIMULATE_MODULE = "dualarm_cli.stages.transport.simulate"
 
 
-def run_key(
-    cfg: TransportStageConfig, intervals_s: np.ndarray, run: TransportRunConfig, stage: str
-) -> CacheKey:
-    """Key of one lift: the config it reads, the master's intervals [s] (n,), the run.
+def run_keys(
+    cfg: TransportStageConfig,
+    lifts: list[tuple[np.ndarray, TransportRunConfig]],
+    stage: str,
+) -> list[CacheKey]:
+    """Keys of lifts, each ``(master's intervals [s] (n,), run)``, of one config.
 
-    ``stage``: ``transport.run`` (a whole outcome) or ``transport.trial`` (claim rows).
+    ``stage``: ``transport.run`` (a whole outcome) or ``transport.trial`` (claim rows). The
+    config's part of the key and the model file's digest are the same for every lift.
     """
     config = cfg.model_dump(mode="json", exclude=NOT_IN_KEY)
     for name in ("intervals_csv", "trial_intervals_csv", "optimize_trials"):
         config["motion"].pop(name, None)
     # the intervals decide the motion; how they were found (on the spot) does not
     config.pop("optimizer", None)
-    task = {
-        "config": config,
-        "run": run.model_dump(mode="json", exclude={"label", "required"}),
-        "intervals_s": [float(h) for h in np.asarray(intervals_s, float)],
-        "model_file": file_digest(resolve_model_file(cfg.robot.model_file)),
-    }
-    sources = (SIMULATE_MODULE, *controllers.controller_modules([run]))
-    return make_key(stage, task, None, sources)
+    model = file_digest(resolve_model_file(cfg.robot.model_file))
+    keys = []
+    for intervals_s, run in lifts:
+        task = {
+            "config": config,
+            "run": run.model_dump(mode="json", exclude={"label", "required"}),
+            "intervals_s": [float(h) for h in np.asarray(intervals_s, float)],
+            "model_file": model,
+        }
+        sources = (SIMULATE_MODULE, *controllers.controller_modules([run]))
+        keys.append(make_key(stage, task, None, sources))
+    return keys
 
 
 def outcome_problem(out: RunOutcome) -> str | None:

@@ -36,7 +36,7 @@ from dualarm_cli.runtime.progress import progress_bar
 from dualarm_cli.sim import SimSettings
 from dualarm_cli.stages import controllers
 from dualarm_cli.stages.master_csv import check_master_csv
-from dualarm_cli.stages.transport.cached import load_outcome, run_key, store_outcome
+from dualarm_cli.stages.transport.cached import load_outcome, run_keys, store_outcome
 from dualarm_cli.stages.transport.outputs import write_outputs
 from dualarm_cli.stages.transport.simulate import build_tasks, run_transport, scene_for
 from dualarm_cli.stages.transport.trials import lift_over_trials
@@ -257,10 +257,14 @@ def compute_transport(
     advance()
     runs = list(cfg.all_runs)
     use_cache = cache is not None and cache.enabled
-    keys = [run_key(cfg, setup.timing.intervals_s, r, "transport.run") for r in runs]
-    outs: list[RunOutcome | None] = [
-        load_outcome(cache, k, r) if use_cache else None for k, r in zip(keys, runs, strict=True)
-    ]
+    keys = (
+        run_keys(cfg, [(setup.timing.intervals_s, r) for r in runs], "transport.run")
+        if use_cache
+        else []
+    )
+    outs: list[RunOutcome | None] = [None] * len(runs)
+    for i, key in enumerate(keys):
+        outs[i] = load_outcome(cache, key, runs[i])
     todo = [i for i, o in enumerate(outs) if o is None]
     for _ in range(len(runs) - len(todo)):
         advance()

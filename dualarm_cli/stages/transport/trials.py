@@ -22,7 +22,7 @@ from dualarm_cli.errors import ConfigError
 from dualarm_cli.runtime.cache import ResultCache
 from dualarm_cli.runtime.pool import map_shared
 from dualarm_cli.sim.dual_scene import SIDES
-from dualarm_cli.stages.transport.cached import rows_problem, run_key
+from dualarm_cli.stages.transport.cached import rows_problem, run_keys
 from dualarm_cli.stages.transport.tables import PAPER_CLAIMS, arm_metrics, meets
 from dualarm_cli.stages.transport.types import TransportSetup
 
@@ -127,10 +127,14 @@ def lift_over_trials(
         return pd.DataFrame(columns=["run", "test", "arm", "quantity", "ours", "met", "status"])
     trials = read_trial_intervals(path, cfg.planner.n_steps)
     run_cfg = next(r for r in cfg.all_runs if r.name == cfg.proposed_run)
-    keys = [run_key(cfg, x, run_cfg, "transport.trial") for _, _, x in trials]
-    rows: list[list[dict] | None] = [
-        cache.load(k, list, rows_problem) if cache is not None else None for k in keys
-    ]
+    keys = (
+        run_keys(cfg, [(x, run_cfg) for _, _, x in trials], "transport.trial")
+        if cache is not None
+        else []
+    )
+    rows: list[list[dict] | None] = [None] * len(trials)
+    for i, key in enumerate(keys):
+        rows[i] = cache.load(key, list, rows_problem)
     todo = [i for i, r in enumerate(rows) if r is None]
 
     def finished(j: int, batch: list[dict]) -> None:
