@@ -85,8 +85,9 @@ format: $(STAMP)
 	$(BIN)/ruff format dualarm_cli tests benchmarks examples
 	$(BIN)/ruff check --fix dualarm_cli tests benchmarks examples
 
+# BENCH_ARGS=--quick leaves out the two long command rows (full reproduce, the test suite).
 bench: $(STAMP)
-	$(BIN)/python -m benchmarks --out results/bench --readme README.md
+	$(BIN)/python -m benchmarks --out results/bench --readme README.md $(BENCH_ARGS)
 
 clean:
 	rm -rf $(VENV) .pytest_cache

@@ -82,8 +82,7 @@ def run(repeats: int) -> pd.DataFrame:
                 "baseline": "mujoco_zero_torque",
                 "baseline_median": base,
                 "ratio": rtf / base,
-                "note": f"target >= 30x; {n} control steps at "
-                f"{cfg.simulation.control_rate_hz:g} Hz, 1 core",
+                "note": f"{n} control steps at {cfg.simulation.control_rate_hz:g} Hz, 1 core",
             }
         )
         cost = float(np.median([_step_cost_us(setup, runs[name]) for _ in range(repeats)]))

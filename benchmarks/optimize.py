@@ -14,8 +14,7 @@ the measured code interleaved with one of its baseline so that load drifts hit b
 * how one evaluation and one improved trial grow with the number of waypoints
   (:mod:`.optimize_scaling`).
 
-Each speed target (the ``TARGET_*`` constants below) is a row whose note says ``met`` or
-``missed``.
+The targets live in :mod:`benchmarks.targets`.
 """
 
 from __future__ import annotations
@@ -26,7 +25,7 @@ import numpy as np
 import pandas as pd
 from scipy.interpolate import make_interp_spline
 
-from benchmarks.optimize_scaling import first_call_rows, scaling_rows
+from benchmarks.optimize_scaling import first_call_rows, first_trial_row, scaling_rows
 from dualarm_cli import paper
 from dualarm_cli.config.plan import PlanStageConfig
 from dualarm_cli.optimize.builtins import cma_es
@@ -56,11 +55,8 @@ PAPER_TIME = {
     "esga": _paper_time("ESGA"),
     "sga": _paper_time("SGA"),
 }
-#: Targets of the optimize benchmarks: evaluations per second (batched, batched against
-#: scipy, one vector), seconds per improved trial, and seconds per gradient run reaching
-#: within 0.1 % of the best fitness known.
-TARGET_BATCHED_PER_S, TARGET_BATCHED_RATIO, TARGET_SINGLE_PER_S = 100e3, 24.0, 20e3
-TARGET_TRIAL_S, TARGET_GRADIENT_S, BEST_KNOWN_F = 1.0, 0.3, 16.808
+#: The best eq (9) value known (the gradient optimizer's): its row says how close it got.
+BEST_KNOWN_F = 16.808
 
 
 def scipy_fitness(h: np.ndarray, q: np.ndarray, cfg: FitnessSettings) -> float:
@@ -76,10 +72,6 @@ def scipy_fitness(h: np.ndarray, q: np.ndarray, cfg: FitnessSettings) -> float:
     w = (h[:, None] * GAUSS_WEIGHTS).ravel()
     s2 = float(np.sum(w[:, None] * sp(tg, 3) ** 2))
     return t[-1] ** 2 + s2 + pv + pa
-
-
-def verdict(ok: bool) -> str:
-    return "met" if ok else "missed"
 
 
 def interleaved(fns: dict, repeats: int) -> dict[str, float]:
@@ -129,7 +121,6 @@ def fitness_rows(fit, q_moving, cfg: FitnessSettings, repeats: int) -> list[dict
     }
     base = ("scipy make_interp_spline, one at a time", scipy_rate)
     k30, k1 = rates["kernel30"], rates["kernel1"]
-    fast_enough = verdict(k30 >= TARGET_BATCHED_RATIO * scipy_rate)
     return [
         _row(
             "fitness evaluations, batched population of 30 (compiled kernel)",
@@ -137,8 +128,7 @@ def fitness_rows(fit, q_moving, cfg: FitnessSettings, repeats: int) -> list[dict
             "1/s",
             *base,
             k30 / scipy_rate,
-            f"target >= {TARGET_BATCHED_PER_S:.0f}/s: {verdict(k30 >= TARGET_BATCHED_PER_S)}; "
-            f">= {TARGET_BATCHED_RATIO:g}x scipy: {fast_enough}",
+            "the GA's populations",
         ),
         _row(
             "fitness evaluations, one vector per call (compiled kernel)",
@@ -146,8 +136,7 @@ def fitness_rows(fit, q_moving, cfg: FitnessSettings, repeats: int) -> list[dict
             "1/s",
             *base,
             k1 / scipy_rate,
-            f"the Newton steps' case; target >= {TARGET_SINGLE_PER_S:.0f}/s: "
-            f"{verdict(k1 >= TARGET_SINGLE_PER_S)}",
+            "the Newton steps' case",
         ),
         _row(
             "fitness evaluations, batched population of 30 (NumPy reference)",
@@ -222,7 +211,6 @@ def trial_rows(fit, bounds: Bounds, repeats: int) -> list[dict]:
             "improved trial, NumPy reference fitness",
             base_t,
             improved_t / base_t,
-            f"target <= {TARGET_TRIAL_S:g} s: {verdict(improved_t <= TARGET_TRIAL_S)}; "
             f"median best fitness {np.median([x.best_fitness for x in runs]):.1f}; "
             f"{budget} evaluations; {PAPER_TIME['improved']}",
         )
@@ -255,9 +243,8 @@ def trial_rows(fit, bounds: Bounds, repeats: int) -> list[dict]:
             "improved trial",
             improved_t,
             t / improved_t,
-            f"target <= {TARGET_GRADIENT_S:g} s within 0.1 % of f = {BEST_KNOWN_F}: "
-            f"{verdict(close and t <= TARGET_GRADIENT_S)} (best fitness {f:.3f}, "
-            f"{'within' if close else 'not within'} 0.1 %); {grad[0].evaluations} evaluations",
+            f"best fitness {f:.3f}, {'within' if close else 'not within'} 0.1 % of "
+            f"{BEST_KNOWN_F}; {grad[0].evaluations} evaluations",
         )
     )
     # the library's CMA-ES, as the cma reference runs it
@@ -291,6 +278,7 @@ def run(repeats: int) -> pd.DataFrame:
         *fitness_rows(fit, q[:, fit.moving], tcfg, repeats),
         *first_call_rows(),
         *trial_rows(fit, bounds, repeats),
+        first_trial_row(repeats),
         *scaling_rows(repeats),
     ]
     df = pd.DataFrame(rows)

@@ -4,6 +4,8 @@
   with an empty on-disk cache (the first run after an install: compilation) and with the
   cache that run wrote (every later start), against a fresh process that only imports
   the package.
+* The first improved-GA trial in a fresh process (kernels loaded from the warm cache inside
+  it, as a new worker does) against a second trial in the same process.
 * One evaluation (batched population of 30) and one improved-GA trial against the number
   of waypoints, 51, 101, 201, 401 through the planner's step count, with the interval box
   scaled by 50/n so that the range of durations stays that of the paper.
@@ -41,6 +43,45 @@ t1 = time.perf_counter()
 fit(np.full((30, 50), 0.3))
 print(t1 - t0, time.perf_counter() - t1)
 """
+
+
+_FIRST_TRIAL = """
+import numpy as np
+from dualarm_cli.config.plan import PlanStageConfig
+from dualarm_cli.optimize.esga import improved
+from dualarm_cli.optimize.params import GAParams
+from dualarm_cli.optimize.result import Bounds
+from dualarm_cli.stages.plan import compute_plan
+from dualarm_cli.trajectory.fitness import make_fitness
+q = compute_plan(PlanStageConfig()).waypoints.q_left
+bounds = Bounds.uniform(50, 0.05, 1.0)
+walls = [improved(make_fitness(q), bounds, GAParams(), np.random.default_rng(s)).wall_time_s
+         for s in (0, 1)]
+print(*walls)
+"""
+
+
+def first_trial_row(repeats: int) -> dict:
+    """The first improved trial of a fresh process against its second (median of runs)."""
+    firsts, seconds = [], []
+    for _ in range(max(3, repeats // 2)):
+        out = subprocess.run(
+            [sys.executable, "-c", _FIRST_TRIAL], capture_output=True, text=True, check=True
+        )
+        first, second = (float(v) for v in out.stdout.split())
+        firsts.append(first)
+        seconds.append(second)
+    first, second = float(np.median(firsts)), float(np.median(seconds))
+    return {
+        "benchmark": "improved: first trial in a fresh process",
+        "median": first,
+        "unit": "s",
+        "baseline": "the second trial in that process",
+        "baseline_median": second,
+        "ratio": first / second,
+        "note": f"{len(firsts)} fresh processes; the compiled kernels loaded from the warm "
+        "on-disk cache inside the first trial, as in a new worker",
+    }
 
 
 def _fresh_process(cache_dir: str) -> tuple[float, float]:

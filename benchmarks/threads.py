@@ -6,7 +6,7 @@ Each trial is run the way ``dualarm optimize --jobs 1`` runs it: in this process
 with one CPU-bound process, a pure-Python busy loop started for the run and stopped after
 it. Quiet and loaded runs alternate in one loop, so both see the same background load from
 anything else on the machine; the figures are medians. On a machine with two or more cores
-the loaded trial should stay within :data:`LOADED_TARGET_RATIO` of the quiet one; the
+the loaded trial should stay within 1.5× the quiet one (:mod:`benchmarks.targets`); the
 last row, in the same loop, shows what the limit buys: a loaded trial with BLAS at its
 default thread count. The note gives the load average: on a machine already busy with
 other work, no figure here is a quiet one.
@@ -24,8 +24,6 @@ import pandas as pd
 
 from dualarm_cli.runtime.parallel import one_blas_thread
 
-#: A loaded trial may take at most this many times the quiet one.
-LOADED_TARGET_RATIO = 1.5
 SECTION = "threads"
 
 
@@ -102,7 +100,6 @@ def run(repeats: int) -> pd.DataFrame:
     background = os.getloadavg()[0]  # other users' load, which no interleaving removes
     q, lo, un = (float(np.median(v)) for v in (quiet, loaded, unlimited))
     ratio = lo / q
-    verdict = "met" if ratio <= LOADED_TARGET_RATIO else "missed"
     cores = os.cpu_count() or 1
     rows = [
         (
@@ -112,8 +109,7 @@ def run(repeats: int) -> pd.DataFrame:
             "same trial, quiet",
             q,
             ratio,
-            f"target loaded/quiet ≤ {LOADED_TARGET_RATIO}: {verdict} ({cores} cores, "
-            f"load average {background:.1f} at the end)",
+            f"{cores} cores, load average {background:.1f} at the end",
         ),
         (
             "improved trial, one busy process beside it, BLAS at its default threads",

@@ -8,9 +8,9 @@ rendering excluded — against MuJoCo stepping the same prepared scene (welds en
 the same number of steps with zero torque, each run paired with its own zero-torque run.
 Also the time to build both arms' reference (the slave's IK at every control step).
 
-The target: the proposed law's lift at ≥ 50× on one core, where MuJoCo alone ran about
-84× (the paper's Gazebo ran at 0.92–0.97×). On a slower or busier machine the share of
-MuJoCo's own rate (≥ 50/84) is the comparable figure. ``blf_numpy_reference`` is the same
+The target (:mod:`benchmarks.targets`) is the share of MuJoCo's own rate on the same scene,
+which carries from one machine to another (the paper's Gazebo ran at 0.92–0.97× real
+time). ``blf_numpy_reference`` is the same
 lift with the NumPy law and checks (``DUALARM_KERNEL=numpy``): the loop before the compiled
 step, measured side by side.
 """
@@ -35,10 +35,6 @@ from dualarm_cli.stages.transport.run import prepare
 from dualarm_cli.stages.transport.simulate import run_transport, scene_for
 
 EXPERIMENT = Path("experiments/transport.yaml")
-#: The target: the lift with the proposed law at >= 50x real time, logging included ...
-TARGET = 50.0
-#: ... on the machine where MuJoCo alone ran the same scene at about 84x.
-REFERENCE_ZERO_TORQUE = 84.0
 
 
 def _zero_torque_rtf(setup) -> float:
@@ -109,8 +105,7 @@ def run(repeats: int) -> pd.DataFrame:
                 "baseline": "mujoco_zero_torque",
                 "baseline_median": base,
                 "ratio": pair,
-                "note": f"{_verdict(med, base, pair) if label == 'blf' else ''}"
-                f"{n} control steps at {cfg.simulation.control_rate_hz:g} Hz, both arms, "
+                "note": f"{n} control steps at {cfg.simulation.control_rate_hz:g} Hz, both arms, "
                 f"logging and state recorder in the loop, 1 core, rendering excluded; "
                 f"paper (Gazebo) {gazebo}",
             }
@@ -142,15 +137,3 @@ def _backend(name: str):
             os.environ.pop(ENV, None)
         else:
             os.environ[ENV] = old
-
-
-def _verdict(rtf: float, base: float, ratio: float) -> str:
-    """The target, absolute and as the share of MuJoCo alone it implies."""
-    met = "met" if rtf >= TARGET else "missed"
-    share = TARGET / REFERENCE_ZERO_TORQUE
-    rel = "met" if ratio >= share else "missed"
-    return (
-        f"target >= {TARGET:g}x: {met}; MuJoCo alone here {base:.3g}x, the lift at "
-        f"{ratio:.2f} of it (>= {share:.2f} = {TARGET:g}/{REFERENCE_ZERO_TORQUE:g}, "
-        f"the target where MuJoCo alone ran {REFERENCE_ZERO_TORQUE:g}x: {rel}); "
-    )
