@@ -114,10 +114,12 @@ README_BEGIN, README_END = "<!-- timings:begin -->", "<!-- timings:end -->"
 
 
 def readme_rows(table: pd.DataFrame) -> str:
-    """The README's timing table from the bench table (commands and the key figures)."""
+    """The README's timing table from the bench table: the commands, every row with a
+    target, and the trials' and the fitness's rates."""
     keep = table[
         table["section"].isin(["commands", "startup"])
-        | table["benchmark"].str.contains("per trial|evaluations|real time", case=False, regex=True)
+        | (table["target"] != "")
+        | table["benchmark"].str.contains("per trial|evaluations", case=False, regex=True)
     ]
     lines = [
         "| what | median here | baseline | ratio | target | met | note |",
