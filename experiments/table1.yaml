@@ -18,4 +18,7 @@ references:
   gradient: true
   cma: true
   toppra: true
+  peers:                  # beyond the paper: simple methods at the improved GA's budget
+    methods: [es_log, de, dual_annealing, random_search]
+    budget: matched       # the median evaluations of the first improved run's trials
 seed: 0

@@ -14,6 +14,7 @@ from pydantic import AfterValidator, Field, JsonValue, field_validator, model_va
 
 from dualarm_cli import paper
 from dualarm_cli.config.base import CrossFieldError, StrictModel, default_of
+from dualarm_cli.config.peers import PeersConfig
 from dualarm_cli.config.plan import PlannerConfig
 from dualarm_cli.config.robot import RobotConfig
 from dualarm_cli.errors import PluginError
@@ -403,12 +404,14 @@ class ExperimentConfig(StrictModel):
 
 
 class ReferencesConfig(StrictModel):
-    """Optimizers run beside the GA: the gradient optimizer, CMA-ES, toppra's bound."""
+    """Optimizers run beside the GA: the gradient optimizer, CMA-ES, toppra's bound, and
+    the equal-budget peers (:mod:`dualarm_cli.config.peers`)."""
 
     gradient: bool = True
     cma: bool = Field(True, description="One CMA-ES trial with optimizer.evaluation_budget.")
     toppra: bool = True
     toppra_grid_points: int = Field(1000, ge=10, le=100_000, description="TOPP-RA grid size.")
+    peers: PeersConfig = PeersConfig()
 
 
 class OptimizeStageConfig(StrictModel):

@@ -1,7 +1,8 @@
 """The package's optimizers behind the optimizer protocol (:mod:`.protocol`), and CMA-ES.
 
 Each function here is what the registry names ``sga``, ``esga``, ``improved``,
-``gradient`` and ``cma`` resolve to: it reads its settings mapping into the method's
+``gradient`` and ``cma`` resolve to (the peers of :mod:`.peers` are registered beside
+them): it reads its settings mapping into the method's
 frozen dataclass (:mod:`.params`) and calls the method, exactly as a plugged-in
 optimizer is called. CMA-ES (beyond the paper) uses pycma, the reference implementation,
 on the intervals mapped from an unbounded coordinate (:func:`box_map`) with the trial's
@@ -110,7 +111,7 @@ def cma_es(
     if params.population_size:
         options["popsize"] = params.population_size
     es = pycma.CMAEvolutionStrategy(np.zeros(len(bounds.lower)), params.sigma0, options)
-    hist_best, hist_mean = [], []
+    hist_best, hist_mean, hist_evals = [], [], []
     best_x, best_f = None, np.inf
     f = np.array([np.inf])
     while not es.stop():
@@ -123,6 +124,7 @@ def cma_es(
             best_x, best_f = xs[i].copy(), float(f[i])
         hist_best.append(best_f)
         hist_mean.append(float(np.mean(f)))
+        hist_evals.append(F.evaluations)
     return OptimizerResult(
         "cma",
         best_x,
@@ -132,4 +134,5 @@ def cma_es(
         np.array(hist_mean),
         F.evaluations,
         time.perf_counter() - start,
+        np.array(hist_evals, dtype=np.int64),
     )

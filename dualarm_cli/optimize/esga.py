@@ -80,7 +80,7 @@ def _evolve(
 
     pop = bounds.sample(rng, cfg.population_size)
     f = F(pop)
-    track.record(pop, f)
+    track.record(pop, f, F.evaluations)
     for gen in range(cfg.generations):
         pop, f = local(pop, f, 2)  # step 2
         parents, f_parents = pop, f
@@ -93,7 +93,7 @@ def _evolve(
         )
         pop, f = local(pop, _reevaluate(F, pop, f, changed), 8, changed)  # steps 7–8
         pop, f = op.elite_retention(parents, f_parents, pop, f, cfg.retention_share)  # step 9
-        track.record(pop, f)
+        track.record(pop, f, F.evaluations)
         if cfg.max_evaluations and F.evaluations >= cfg.max_evaluations:
             break
     return track.result(name, f, F.evaluations, time.perf_counter() - start)

@@ -42,22 +42,28 @@ def gradient(
         rng: Unused (deterministic).
 
     Returns:
-        The result; history entries are the best value after each start.
+        The result; a history entry is recorded at every evaluation that improves on the
+        best so far (``history_evaluations`` its count; no population, so the mean
+        history is the best's).
     """
     del rng
     start = time.perf_counter()
     g = params or GradientParams()
     evaluations = 0
+    history, counts = [], []
 
     def fun(z: np.ndarray):
         nonlocal evaluations
         evaluations += 1
         x = np.exp(z)
         value, grad = value_and_gradient(fitness, x)
+        if not history or value[0] < history[-1]:  # best-so-far per evaluation
+            history.append(float(value[0]))
+            counts.append(evaluations)
         return float(value[0]), grad[0] * x
 
     box = list(zip(np.log(bounds.lower), np.log(bounds.upper), strict=True))
-    best_x, best_f, history, ends = None, np.inf, [], []
+    best_x, best_f, ends = None, np.inf, []
     for x0 in start_points(bounds, g.starts):
         res = minimize(
             fun,
@@ -70,7 +76,6 @@ def gradient(
         ends.append(float(res.fun))
         if res.fun < best_f:
             best_x, best_f = bounds.clip(np.exp(res.x)), float(res.fun)
-        history.append(best_f)
     hist = np.array(history)
     return OptimizerResult(
         "gradient",
@@ -78,7 +83,8 @@ def gradient(
         best_f,
         float(np.mean(ends)),
         hist,
-        np.array(ends),
+        hist,
         evaluations,
         time.perf_counter() - start,
+        np.array(counts, dtype=np.int64),
     )

@@ -18,8 +18,11 @@ Every optimizer, built-in or plugged in (:mod:`dualarm_cli.plugins.registry`), i
 
 It returns a :class:`SearchResult` (or an :class:`~dualarm_cli.optimize.result.OptimizerResult`
 or a mapping with the same fields): the best intervals (n,), their fitness, the
-evaluations it made and, optionally, the best and mean fitness per generation (which
-then draw its curve in Figures 5 and 6). The runner re-checks the result on dense
+evaluations it made and, optionally, a history: the best (and the mean) fitness at each
+entry and the cumulative evaluations at that entry (``history_evaluations``; without it
+the runner spreads the evaluations evenly over the entries). Its best-so-far against
+evaluations is drawn in the convergence figure; Figures 5 and 6 draw the paper's GAs
+per generation only. The runner re-checks the result on dense
 sampling and scales it onto the limits (:mod:`dualarm_cli.optimize.feasible`), counts
 the evaluations itself, and raises :class:`~dualarm_cli.errors.PluginError` naming the
 method when the result has the wrong shape or is not finite.
@@ -59,9 +62,12 @@ class SearchResult:
         best: Best interval vector [s], (n,).
         best_fitness: Its eq (9) value.
         evaluations: Fitness evaluations (rows) the method made (the runner counts too).
-        history_best: Optional best fitness per generation (G + 1,).
-        history_mean: Optional mean fitness of the population per generation (G + 1,).
+        history_best: Optional best fitness at each history entry (H,), e.g. per
+            generation or at each improvement.
+        history_mean: Optional mean fitness of the population at each entry (H,).
         final_mean_fitness: Optional mean fitness of the final population.
+        history_evaluations: Optional cumulative evaluations at each entry (H,),
+            non-decreasing; ``None``: an even spread up to ``evaluations``.
     """
 
     best: np.ndarray
@@ -70,6 +76,7 @@ class SearchResult:
     history_best: np.ndarray | None = None
     history_mean: np.ndarray | None = None
     final_mean_fitness: float | None = None
+    history_evaluations: np.ndarray | None = None
 
 
 class EvaluationCounter:

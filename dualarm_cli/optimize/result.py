@@ -68,6 +68,9 @@ class OptimizerResult:
         history_mean: Mean fitness of the population, same shape.
         evaluations: Fitness evaluations (rows), derivatives by differences included.
         wall_time_s: Wall time of the trial [s].
+        history_evaluations: Cumulative fitness evaluations when each history entry was
+            recorded, same shape as ``history_best`` and non-decreasing (``None``: not
+            known; :func:`spread_evaluations` then gives an even spread).
     """
 
     algorithm: str
@@ -78,6 +81,14 @@ class OptimizerResult:
     history_mean: np.ndarray
     evaluations: int
     wall_time_s: float
+    history_evaluations: np.ndarray | None = None
+
+
+def spread_evaluations(entries: int, evaluations: int) -> np.ndarray:
+    """An even spread of ``evaluations`` over ``entries`` history entries, the last at
+    ``evaluations``: the count assumed for a method that reports none, (entries,)."""
+    k = np.arange(1, entries + 1)
+    return np.maximum(np.round(k * max(evaluations, 0) / max(entries, 1)), 1).astype(np.int64)
 
 
 class BestTracker:
@@ -88,16 +99,19 @@ class BestTracker:
         self.best_f = np.inf
         self.hist_best: list[float] = []
         self.hist_mean: list[float] = []
+        self.hist_evals: list[int] = []
 
     def offer(self, pop: np.ndarray, f: np.ndarray) -> None:
         i = int(np.argmin(f))
         if f[i] < self.best_f:
             self.best_f, self.best = float(f[i]), pop[i].copy()
 
-    def record(self, pop: np.ndarray, f: np.ndarray) -> None:
+    def record(self, pop: np.ndarray, f: np.ndarray, evaluations: int) -> None:
+        """One history entry: the population's best and mean after ``evaluations``."""
         self.offer(pop, f)
         self.hist_best.append(float(f.min()))
         self.hist_mean.append(float(f.mean()))
+        self.hist_evals.append(int(evaluations))
 
     def result(
         self, algorithm: str, f_final: np.ndarray, evaluations: int, wall: float
@@ -111,4 +125,5 @@ class BestTracker:
             np.array(self.hist_mean),
             evaluations,
             wall,
+            np.array(self.hist_evals, dtype=np.int64),
         )

@@ -46,12 +46,12 @@ def sga(
     pop = bounds.sample(rng, cfg.population_size)
     f = F(pop)
     track = BestTracker()
-    track.record(pop, f)
+    track.record(pop, f, F.evaluations)
     for gen in range(cfg.generations):
         sel = op.roulette(f, rng)
         pop, f = pop[sel], f[sel]
         pop, crossed = op.one_point_crossover(pop, cfg.crossover_probability, rng)
         pop, mutated = op.uniform_mutation(pop, cfg.mutation_probability(gen), bounds, rng)
         f = _reevaluate(F, pop, f, np.union1d(crossed, mutated))
-        track.record(pop, f)
+        track.record(pop, f, F.evaluations)
     return track.result("sga", f, F.evaluations, time.perf_counter() - start)

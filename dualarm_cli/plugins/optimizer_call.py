@@ -8,6 +8,7 @@ returned: the type, the shape and finiteness of the best vector, its bounds, the
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable, Mapping
 from types import MappingProxyType
@@ -17,7 +18,12 @@ import numpy as np
 
 from dualarm_cli.errors import PluginError
 from dualarm_cli.optimize.protocol import EvaluationCounter, SearchResult
-from dualarm_cli.optimize.result import BatchFitness, Bounds, OptimizerResult
+from dualarm_cli.optimize.result import (
+    BatchFitness,
+    Bounds,
+    OptimizerResult,
+    spread_evaluations,
+)
 from dualarm_cli.plugins import registry
 from dualarm_cli.runtime.plugin_calls import plugin_call, real_array
 
@@ -50,7 +56,11 @@ def call_optimizer(
     start = time.perf_counter()
     frozen = MappingProxyType(dict(settings))
     if registry.is_builtin("optimizer", name):  # the package's own: its errors as they are
-        return solve(counter, bounds, rng, int(budget), frozen)
+        res = solve(counter, bounds, rng, int(budget), frozen)
+        if res.history_evaluations is None:
+            counts = spread_evaluations(len(res.history_best), res.evaluations)
+            res = dataclasses.replace(res, history_evaluations=counts)
+        return res
     with plugin_call(name, "solve"):
         out = solve(counter, bounds, rng, int(budget), frozen)
     wall = time.perf_counter() - start
@@ -62,6 +72,7 @@ def call_optimizer(
             out.history_best,
             out.history_mean,
             out.final_mean_fitness,
+            out.history_evaluations,
         )
     if isinstance(out, Mapping):
         try:
@@ -94,17 +105,46 @@ def call_optimizer(
     hist_m = _history(name, out.history_mean, "history_mean")
     if hist_m is None and hist_b is not None:
         hist_m = hist_b
+    if hist_b is not None and hist_m is not None and len(hist_m) != len(hist_b):
+        raise PluginError(
+            name,
+            f"returned history_mean of {len(hist_m)} entries and history_best of "
+            f"{len(hist_b)}; expected one mean per best entry",
+        )
+    hist_b = hist_b if hist_b is not None else np.array([f_best])
+    counts = _counts(name, out.history_evaluations, len(hist_b), counter.evaluations)
     mean = out.final_mean_fitness
     return OptimizerResult(
         name,
         best,
         f_best,
         _number(name, mean, "final_mean_fitness") if mean is not None else f_best,
-        hist_b if hist_b is not None else np.array([f_best]),
+        hist_b,
         hist_m if hist_m is not None else np.array([f_best]),
         counter.evaluations,
         wall,
+        counts,
     )
+
+
+def _counts(name: str, values, entries: int, evaluations: int) -> np.ndarray:
+    """``history_evaluations`` checked (one non-decreasing count ≥ 0 per entry), or the
+    even spread of :func:`spread_evaluations` when the method gave none."""
+    if values is None:
+        return spread_evaluations(entries, evaluations)
+    a = real_array(values)
+    if a is None:
+        raise PluginError(name, "returned history_evaluations that are not numbers")
+    a = a.ravel()
+    if len(a) != entries or not np.all(np.isfinite(a)) or np.any(a < 0):
+        raise PluginError(
+            name,
+            f"returned {len(a)} history_evaluations for {entries} history entries; "
+            "expected one finite count ≥ 0 per entry",
+        )
+    if np.any(np.diff(a) < 0):
+        raise PluginError(name, "returned history_evaluations that decrease")
+    return a.astype(np.int64)
 
 
 def _number(name: str, value: Any, field: str) -> float:

@@ -51,6 +51,10 @@ _REGISTERED: dict[str, dict[str, Callable | str]] = {
         "improved": "dualarm_cli.optimize.builtins:improved",
         "gradient": "dualarm_cli.optimize.builtins:gradient",
         "cma": "dualarm_cli.optimize.builtins:cma",
+        "es_log": "dualarm_cli.optimize.peers:es_log",
+        "de": "dualarm_cli.optimize.peers:de",
+        "dual_annealing": "dualarm_cli.optimize.peers:dual_annealing",
+        "random_search": "dualarm_cli.optimize.peers:random_search",
     },
     "controller": {
         "blf": "dualarm_cli.control.plugin:blf",

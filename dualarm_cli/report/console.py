@@ -25,7 +25,7 @@ def _g(x: Any, digits: int = 4) -> str:
 def _optimize(s: dict[str, Any]) -> list[tuple[str, str, str]]:
     rows = []
     for run, med in (s.get("median_best_fitness") or {}).items():
-        if "(reference)" in run:
+        if "(reference)" in run or run.endswith(" (peer)"):
             continue
         row = paper.TABLES.get(run)
         if row is None and run.startswith("improved scheme "):
@@ -41,6 +41,7 @@ def _optimize(s: dict[str, Any]) -> list[tuple[str, str, str]]:
                     "—",
                 )
             )
+    rows += _peers(s.get("peers") or {})
     if "toppra" in s:
         rows.append(
             ("toppra: time-optimal t_f [s] (a bound)", _g(s["toppra"]["time_optimal_t_f"], 3), "—")
@@ -56,6 +57,21 @@ def _optimize(s: dict[str, Any]) -> list[tuple[str, str, str]]:
         )
     )
     return rows
+
+
+def _peers(p: dict[str, Any]) -> list[tuple[str, str, str]]:
+    """One row: the best equal-budget peer's median and the budget (peers.csv has all)."""
+    peers = {k: v for k, v in (p.get("rows") or {}).items() if v.get("kind") == "peer"}
+    if not peers:
+        return []
+    name, best = min(peers.items(), key=lambda kv: kv[1]["median"])
+    return [
+        (
+            f"best of {len(peers)} peers, {p.get('budget')} evals",
+            f"{name.removesuffix(' (peer)')} {_g(best['median'])}",
+            "—",
+        )
+    ]
 
 
 def _control(s: dict[str, Any]) -> list[tuple[str, str, str]]:

@@ -12,15 +12,14 @@ project" table and the stages' console lines are all this one list.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
-from typing import Any, NamedTuple
+from typing import Any
 
 import pandas as pd
 
 from dualarm_cli import paper
+from dualarm_cli.report.verdict_rows import MISSING, Verdict, _csv, _fmt, _json
 
-MISSING = "—"
 #: A median within this factor of the paper's (lower is better) holds; within PARTLY, partly.
 WITHIN, PARTLY = 1.10, 1.25
 #: "Far larger": the baseline's max |e1| at least this many times the proposed law's.
@@ -28,45 +27,6 @@ FAR = 2.0
 #: A measured figure this close to its claim's bound (relative) is flagged as marginal.
 NEAR = 0.05
 PARTLY_WORD = "partly"
-
-
-class Verdict(NamedTuple):
-    """One claim: what the paper says, what we got, whether it holds, where it is explained."""
-
-    claim: str
-    paper: str
-    ours: str
-    holds: str
-    docs: str
-
-
-def _fmt(x: Any, digits: int = 4) -> str:
-    if x is None or (isinstance(x, float) and x != x):
-        return MISSING
-    return f"{x:.{digits}g}" if isinstance(x, float | int) else str(x)
-
-
-def _json(path: Path) -> dict[str, Any] | None:
-    """A result's JSON object, ``None`` when absent; one error naming a file that is not
-    UTF-8 JSON (a damaged file must not read as a stage that was not run)."""
-    from dualarm_cli.errors import DualarmError
-
-    if not path.is_file():
-        return None
-    try:
-        doc = json.loads(path.read_bytes().decode("utf-8"))
-    except (OSError, ValueError, RecursionError) as exc:
-        raise DualarmError(
-            f"{path}: not a valid UTF-8 JSON result ({type(exc).__name__}); re-run its stage"
-        ) from None
-    return doc if isinstance(doc, dict) else None
-
-
-def _csv(path: Path) -> pd.DataFrame | None:
-    try:
-        return pd.read_csv(path)
-    except (OSError, ValueError, pd.errors.ParserError):
-        return None
 
 
 def _level(ours: float, target: float) -> str:
@@ -369,11 +329,14 @@ def readings_rows(root: Path) -> list[Verdict]:
 
 def verdicts(root: Path) -> list[Verdict]:
     """Every claim's row for the results folder ``root``."""
+    from dualarm_cli.report.peer_verdicts import peer_rows
+
     root = Path(root)
     return [
         *fitness_rows(root, "table1"),
         *fitness_rows(root, "table2"),
         *readings_rows(root),
+        *peer_rows(root),
         *control_rows(root),
         *transport_rows(root),
         *speed_rows(root),

@@ -13,22 +13,28 @@ def figure_fitness(history, title: str, paper_rows: dict | None = None):
     """Best (left) and average (right) fitness per generation of every run and test.
 
     Each run is one colour: the median over its tests as a line, the range (min–max) as a
-    band, on one log scale shared by both panels. The paper's final best values (Tables
-    1–2) are drawn at the last generation as a median marker with their range.
+    band, each panel on its own log scale (the average runs far above the best). The
+    average panel holds only the runs that report a population mean (a mean history
+    different from the best's). The paper's final best values (Tables 1–2) are drawn at
+    the last generation as a median marker with their range.
 
     Args:
-        history: Rows ``run, test, generation, best_fitness, avg_fitness``.
+        history: Rows ``run, test, generation, best_fitness, avg_fitness`` of methods
+            whose history is one entry per generation.
         title: Figure title, e.g. "Figure 5".
         paper_rows: Run label → the paper's row (``best``: values per test).
     """
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8), sharey=True)
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8))
     colors = plt.cm.tab10(np.arange(10))
     runs = list(dict.fromkeys(history["run"])) if len(history) else []
     last = int(history["generation"].max()) if len(history) else 0
     for k, run in enumerate(runs):
         h = history[history["run"] == run]
         color = colors[k % 10]
+        has_mean = not np.allclose(h["avg_fitness"], h["best_fitness"])
         for ax, col in zip(axes, ("best_fitness", "avg_fitness"), strict=True):
+            if col == "avg_fitness" and not has_mean:
+                continue
             g = h.groupby("generation")[col]
             gen = np.asarray(g.median().index)
             ax.fill_between(gen, g.min(), g.max(), color=color, alpha=0.18, lw=0)
@@ -49,7 +55,8 @@ def figure_fitness(history, title: str, paper_rows: dict | None = None):
             )
     if paper_rows:
         axes[0].plot([], [], "D", color="0.3", label="paper, final best (median, range)")
-    for ax, name in zip(axes, ("best fitness", "average fitness of the population"), strict=True):
+    names = ("best fitness", "average fitness of the population (runs that report one)")
+    for ax, name in zip(axes, names, strict=True):
         ax.set(xlabel="generation", ylabel="fitness (eq 9)", yscale="log", title=name)
         ax.grid(alpha=0.3, which="both")
     if axes[0].get_legend_handles_labels()[0]:
@@ -57,7 +64,7 @@ def figure_fitness(history, title: str, paper_rows: dict | None = None):
     else:  # no run reported a history (a plugin need not): say so instead of an empty legend
         for ax in axes:
             ax.text(0.5, 0.5, "no run reported a history", ha="center", transform=ax.transAxes)
-    fig.suptitle(title + " (line: median over tests; band: range)")
+    fig.suptitle(title + " (line: median over tests; band: range; the GAs per generation)")
     fig.tight_layout()
     return fig
 

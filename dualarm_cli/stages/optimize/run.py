@@ -28,9 +28,17 @@ from dualarm_cli.robot.dual import build_dual_arm
 from dualarm_cli.runtime.cache import ResultCache
 from dualarm_cli.runtime.io import open_run
 from dualarm_cli.runtime.progress import progress_bar
+from dualarm_cli.stages.optimize.peers import (
+    n_peer_tasks,
+    peer_budget,
+    peer_tasks,
+    peers_summary,
+    peers_table,
+)
 from dualarm_cli.stages.optimize.tables import (
     REFERENCES,
     history_table,
+    is_side,
     paper_table,
     trial_intervals_table,
     trials_table,
@@ -192,7 +200,7 @@ def summarize(
         {
             o.label
             for o in outcomes
-            if o.label not in REFERENCES.values() and _deterministic_name(o.result.algorithm)
+            if not is_side(o.label) and _deterministic_name(o.result.algorithm)
         }
     )
     for algorithm, label in REFERENCES.items():
@@ -218,6 +226,7 @@ class OptimizeResult(NamedTuple):
         table: One row per trial (:func:`trials_table`). best: The best GA-side trial.
         motion: Both arms along the best trajectory (:func:`arm_motion`).
         toppra: Time-optimal bound, or ``None``. summary: The ``summary.json`` content.
+        peers: The peers' table (:func:`~dualarm_cli.stages.optimize.peers.peers_table`).
     """
 
     cfg: OptimizeStageConfig
@@ -229,6 +238,7 @@ class OptimizeResult(NamedTuple):
     motion: tuple
     toppra: ToppraBound | None
     summary: dict[str, Any]
+    peers: pd.DataFrame
 
 
 def compute_optimize(
@@ -254,6 +264,16 @@ def compute_optimize(
     outcomes = run_trials(
         tasks, cfg.experiment.jobs, progress=progress, cache=cache, scheduler=scheduler
     )
+    budget = None
+    if cfg.references.peers.methods:  # after the runs: a matched budget is what they spent
+        budget = peer_budget(cfg, _runs(cfg), outcomes)
+        outcomes += run_trials(
+            peer_tasks(cfg, waypoints, budget.evaluations),
+            cfg.experiment.jobs,
+            progress=progress,
+            cache=cache,
+            scheduler=scheduler,
+        )
     toppra = None
     if cfg.references.toppra:
         t = cfg.trajectory
@@ -264,16 +284,20 @@ def compute_optimize(
             cfg.references.toppra_grid_points,
         )
     table = trials_table(outcomes)
-    ga = [o for o in outcomes if o.label not in REFERENCES.values()]
+    ga = [o for o in outcomes if not is_side(o.label)]
     best = min(ga or outcomes, key=lambda o: o.parts.total)
     motion = arm_motion(cfg, waypoints, best.feasible.intervals)
     summary = summarize(cfg, outcomes, table, best, motion, fitness, toppra)
-    return OptimizeResult(cfg, waypoints, fitness, outcomes, table, best, motion, toppra, summary)
+    peers = peers_table(cfg, table, budget)
+    summary["peers"] = peers_summary(peers, budget)
+    return OptimizeResult(
+        cfg, waypoints, fitness, outcomes, table, best, motion, toppra, summary, peers
+    )
 
 
 def n_tasks(cfg: OptimizeStageConfig) -> int:
     """How many trials :func:`compute_optimize` runs (for a progress bar)."""
-    return len(build_tasks(cfg, np.zeros((3, 7))))
+    return len(build_tasks(cfg, np.zeros((3, 7)))) + n_peer_tasks(cfg)
 
 
 def _one_figure_7(t, left, right, vmax, amax, letter):
@@ -284,26 +308,34 @@ def _one_figure_7(t, left, right, vmax, amax, letter):
 
 def write_outputs(run, res: OptimizeResult) -> None:
     """Tables, Figures 5/6 and 7(a)–(c), the best intervals and the summary."""
+    from dualarm_cli.report.figures.convergence import figure_convergence
     from dualarm_cli.report.figures.drawing import FigureTask, draw_figure
     from dualarm_cli.report.figures.optimize import figure_fitness
     from dualarm_cli.runtime.pool import default_jobs, map_shared
+    from dualarm_cli.stages.optimize.tables import generation_history
 
     cfg, table, best, motion = res.cfg, res.table, res.best, res.motion
-    ga = [o for o in res.outcomes if o.label not in REFERENCES.values()]
+    ga = [o for o in res.outcomes if not is_side(o.label)]
     run.write_table("trials", table)
-    run.write_table("history", history_table(ga), markdown=False)
+    every = history_table(res.outcomes)
+    run.write_table("history", every, markdown=False)
     if cfg.experiment.table != "none":
         run.write_table(cfg.experiment.table, paper_table(table), floatfmt=".1f")
+    if len(res.peers):
+        run.write_table("peers", res.peers, floatfmt=".1f")
     name = FIGURE_OF_TABLE[cfg.experiment.table]
-    hist = history_table(ga) if ga else pd.DataFrame()
-    if len(hist):
-        multi = hist.groupby(["run", "test"]).size().groupby("run").max() > 1
-        hist = hist[hist["run"].isin(multi[multi].index)]  # runs that report a history
+    hist = generation_history(every)
     title = name.replace("_", " ").capitalize() + ": fitness per generation"
     paper_rows = {r: paper.TABLES[r] for r in hist.get("run", []) if r in paper.TABLES}
     t = cfg.trajectory
     limits = (t.max_velocity_rad_s, t.max_acceleration_rad_s2)
     tasks = [(FigureTask(name, figure_fitness, (hist, title, paper_rows)), run.figure_paths(name))]
+    tasks.append(
+        (
+            FigureTask("figure_convergence", figure_convergence, (every,)),
+            run.figure_paths("figure_convergence"),
+        )
+    )
     tasks += [
         (
             FigureTask(f"figure_7{k}", _one_figure_7, (*motion, *limits, k)),

@@ -11,6 +11,13 @@ from dualarm_cli.stages.trials import TrialOutcome
 
 #: Labels of the reference optimizers' rows, by algorithm.
 REFERENCES = {"gradient": "gradient (reference)", "cma": "cma-es (reference)"}
+#: Suffix of an equal-budget peer's label (:mod:`dualarm_cli.stages.optimize.peers`).
+PEER_TAG = " (peer)"
+
+
+def is_side(label: str) -> bool:
+    """Whether a row is a reference or a peer, not one of the table's runs."""
+    return label in REFERENCES.values() or label.endswith(PEER_TAG)
 
 
 def trials_table(outcomes: list[TrialOutcome]) -> pd.DataFrame:
@@ -39,9 +46,10 @@ def trials_table(outcomes: list[TrialOutcome]) -> pd.DataFrame:
 
 def paper_table(trials: pd.DataFrame) -> pd.DataFrame:
     """Ours beside the paper's, one row per run and test (the paper's values where it has
-    the run: :data:`dualarm_cli.paper.TABLES`; empty beside methods beyond the paper)."""
+    the run: :data:`dualarm_cli.paper.TABLES`; empty beside methods beyond the paper). The
+    peers have their own table (``peers.csv``)."""
     rows = []
-    for _, r in trials.iterrows():
+    for _, r in trials[~trials["run"].str.endswith(PEER_TAG)].iterrows():
         paper_row = paper.TABLES.get(r["run"])
         k = int(r["test"]) - 1
         has = paper_row is not None and k < len(paper_row.best)
@@ -61,18 +69,22 @@ def paper_table(trials: pd.DataFrame) -> pd.DataFrame:
 
 
 def history_table(outcomes: list[TrialOutcome]) -> pd.DataFrame:
+    """Every history entry of every trial: ``run, algorithm, test, generation`` (the
+    entry's index: a generation for the GAs), ``evaluations`` (cumulative count at the
+    entry), ``best_fitness, avg_fitness``."""
     frames = [
         pd.DataFrame(
             {
                 "run": o.label,
+                "algorithm": o.result.algorithm,
                 "test": o.trial + 1,
                 "generation": np.arange(len(o.result.history_best)),
+                "evaluations": history_counts(o.result),
                 "best_fitness": o.result.history_best,
                 "avg_fitness": o.result.history_mean,
             }
         )
         for o in outcomes
-        if o.label not in REFERENCES.values()
     ]
     return pd.concat(frames, ignore_index=True)
 
@@ -89,6 +101,40 @@ def trial_intervals_table(outcomes: list[TrialOutcome]) -> pd.DataFrame:
             }
         )
         for o in outcomes
-        if o.label not in REFERENCES.values()
+        if not is_side(o.label)
     ]
     return pd.concat(frames, ignore_index=True)
+
+
+def generation_history(history: pd.DataFrame) -> pd.DataFrame:
+    """The rows Figures 5–6 draw: methods whose history is one entry per generation (the
+    GAs of §5.2, or an optimizer with a true ``per_generation`` attribute), and of those
+    the runs with more than one entry."""
+    if not len(history):
+        return history
+    per_gen = {a for a in history["algorithm"].unique() if _per_generation(a)}
+    h = history[history["algorithm"].isin(per_gen) & ~history["run"].map(is_side)]
+    multi = h.groupby(["run", "test"]).size().groupby("run").max() > 1
+    return h[h["run"].isin(multi[multi].index)]
+
+
+def _per_generation(algorithm: str) -> bool:
+    from dualarm_cli.errors import DualarmError
+    from dualarm_cli.plugins import registry
+
+    if algorithm in ("sga", "esga", "improved"):
+        return True
+    try:
+        return bool(getattr(registry.get_optimizer(algorithm), "per_generation", False))
+    except DualarmError:  # a method no longer importable: not drawn per generation
+        return False
+
+
+def history_counts(result) -> np.ndarray:
+    """The result's ``history_evaluations``, or the even spread of a result without."""
+    from dualarm_cli.optimize.result import spread_evaluations
+
+    counts = getattr(result, "history_evaluations", None)
+    if counts is None or len(counts) != len(result.history_best):
+        return spread_evaluations(len(result.history_best), result.evaluations)
+    return np.asarray(counts)
