@@ -12,8 +12,8 @@ full:
   fastest: ["motion.intervals_csv={results}/optimize/table2/gradient_intervals.csv"]
 ci:                       # the same pipeline, smaller: a few minutes; CI compares its tables
   # the peers at a fixed small budget (not the GA's): a few seconds, the pipeline only
-  table1: ["experiment.trials=2", "optimizer.generations=30", "references.peers.budget=2000"]
-  table2: ["experiment.trials=2", "optimizer.generations=30", "references.peers.budget=2000"]
+  table1: ["experiment.trials=2", "optimizer.generations=30", "references.peers.budget=1000"]
+  table2: ["experiment.trials=2", "optimizer.generations=30", "references.peers.budget=1000"]
   readings:               # 2 readings x scheme 1 x 2 trials at 20 generations (a few seconds)
     - "sweep.only=[printed, minimize_log]"
     - "sweep.axes.optimizer.scheme=[1]"
