@@ -13,8 +13,10 @@ plugged-in method, say what the same number of evaluations of eq (9) buys elsewh
 
 Every method sees the fitness through :class:`BudgetedFitness`, which evaluates at most
 ``budget`` rows (a batch that would pass it is cut) and records the best so far against
-the evaluations at every improvement: the history is per evaluation, exact as a step
-function. Every random draw comes from the trial's generator.
+the evaluations at improvements: the history is per evaluation, a step function exact
+at its entries; improvements closer than 1 % of the count share one entry (the latest,
+so the recorded curve never lies below the method's). Every random draw comes from the
+trial's generator.
 """
 
 from __future__ import annotations
@@ -46,6 +48,11 @@ class PeerParams(_FromMapping):
     es_sigma0: float = 0.3
     de_popsize: int = 15
     random_batch: int = 1000
+
+
+#: Improvements within this factor of the previous entry's count share one entry (the
+#: latest), so a history holds about ln(budget)/ln(THIN) entries, not one per improvement.
+THIN = 1.01
 
 
 class BudgetSpentError(Exception):
@@ -83,7 +90,11 @@ class BudgetedFitness:
         i = int(np.argmin(f))
         if f[i] < self.best_f:
             self.best_f, self.best = float(f[i]), cut[i].copy()
-            self.history.append((self.evaluations, self.best_f))
+            entry = (self.evaluations, self.best_f)
+            if len(self.history) > 1 and self.evaluations <= self.history[-2][0] * THIN:
+                self.history[-1] = entry  # one entry per THIN step of the count
+            else:
+                self.history.append(entry)
         if len(cut) < len(pop):
             raise BudgetSpentError
         return f

@@ -143,3 +143,22 @@ def test_plugin_without_history_evaluations_gets_an_even_spread():
     solve = _plugin_returning(history_best=[3.0, 2.0, 1.0, 1.0])
     r = call_optimizer("mine:solve", solve, bowl, BOUNDS, np.random.default_rng(0), 10, {})
     assert list(r.history_evaluations) == [1, 2, 3, 4]
+
+
+def test_thinned_history_is_short_and_never_below_the_true_curve():
+    seen: list[float] = []
+
+    def logged(x):
+        f = bowl(x)
+        seen.extend(f)
+        return f
+
+    solve = registry.get_optimizer("es_log")
+    r = call_optimizer("es_log", solve, logged, BOUNDS, np.random.default_rng(0), 20000, {})
+    assert len(r.history_best) < np.log(20000) / np.log(1.01) + 3
+    true = np.minimum.accumulate(seen)
+    recorded_at = r.history_evaluations
+    assert np.allclose(r.history_best, true[recorded_at - 1])  # exact at its entries
+    i = np.searchsorted(recorded_at, np.arange(1, 20001), side="right") - 1
+    ok = i >= 0
+    assert np.all(r.history_best[i[ok]] >= true[ok] - 1e-12)
