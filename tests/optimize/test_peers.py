@@ -154,9 +154,11 @@ def test_thinned_history_is_short_and_never_below_the_true_curve():
         return f
 
     solve = registry.get_optimizer("es_log")
-    r = call_optimizer("es_log", solve, logged, BOUNDS, np.random.default_rng(0), 20000, {})
+    one = {"es_offspring": 1}  # a count per evaluation: many improvements share an entry
+    r = call_optimizer("es_log", solve, logged, BOUNDS, np.random.default_rng(0), 20000, one)
     assert len(r.history_best) < np.log(20000) / np.log(1.01) + 3
     true = np.minimum.accumulate(seen)
+    assert len(r.history_best) < len(np.unique(true))  # thinned
     recorded_at = r.history_evaluations
     assert np.allclose(r.history_best, true[recorded_at - 1])  # exact at its entries
     i = np.searchsorted(recorded_at, np.arange(1, 20001), side="right") - 1
