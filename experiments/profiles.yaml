@@ -11,8 +11,11 @@ full:
     - "motion.trial_intervals_csv={results}/optimize/table2/trial_intervals.csv"
   fastest: ["motion.intervals_csv={results}/optimize/table2/gradient_intervals.csv"]
 ci:                       # the same pipeline, smaller: a few minutes; CI compares its tables
-  table1: ["experiment.trials=2", "optimizer.generations=30"]
-  table2: ["experiment.trials=2", "optimizer.generations=30"]
+  # the front over 6 jerk weights at 500 iterations each (under a second)
+  table1: ["experiment.trials=2", "optimizer.generations=30", "references.front_weights=6",
+           "references.front_max_iterations=500"]
+  table2: ["experiment.trials=2", "optimizer.generations=30", "references.front_weights=6",
+           "references.front_max_iterations=500"]
   readings:               # 2 readings x scheme 1 x 2 trials at 20 generations (a few seconds)
     - "sweep.only=[printed, minimize_log]"
     - "sweep.axes.optimizer.scheme=[1]"

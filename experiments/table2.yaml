@@ -20,4 +20,5 @@ references:
   gradient: true
   cma: true
   toppra: true
+  front: true             # the time–jerk front of eq (9) and the peer table of trajectories
 seed: 0

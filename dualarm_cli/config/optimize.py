@@ -2,8 +2,9 @@
 
 Sections: ``trajectory`` (the fitness of eq 9: limits, weights, sampling), ``optimizer``
 (the GA parameters of §5.2, Newton of eq 12, schemes of eq 13, the gradient optimizer),
-``experiment`` (which runs make up a table, trials, jobs) and ``references`` (gradient and
-toppra beside the GA). Every range is validated; a bad value is a one-line ConfigError.
+``experiment`` (which runs make up a table, trials, jobs) and ``references`` (gradient,
+CMA-ES and toppra beside the GA; the time–jerk front and the peer table of trajectories).
+Every range is validated; a bad value is a one-line ConfigError.
 """
 
 from __future__ import annotations
@@ -17,6 +18,7 @@ from dualarm_cli.config.base import CrossFieldError, StrictModel, default_of
 from dualarm_cli.config.plan import PlannerConfig
 from dualarm_cli.config.robot import RobotConfig
 from dualarm_cli.errors import PluginError
+from dualarm_cli.optimize.front import FrontSettings
 from dualarm_cli.optimize.params import CMAParams, GAParams, GradientParams
 from dualarm_cli.plugins import registry
 from dualarm_cli.trajectory.fitness import FitnessSettings
@@ -409,6 +411,25 @@ class ReferencesConfig(StrictModel):
     cma: bool = Field(True, description="One CMA-ES trial with optimizer.evaluation_budget.")
     toppra: bool = True
     toppra_grid_points: int = Field(1000, ge=10, le=100_000, description="TOPP-RA grid size.")
+    front: bool = Field(False, description="The time–jerk front of eq (9) and the peer table.")
+    front_weights: int = Field(default_of(FrontSettings, "weights"), ge=2, le=200)
+    front_max_iterations: int = Field(
+        default_of(FrontSettings, "max_iterations"),
+        ge=10,
+        le=100_000,
+        description="L-BFGS-B iterations per weight of the front.",
+    )
+    front_decades: tuple[float, float] = Field(
+        (default_of(FrontSettings, "decades_below"), default_of(FrontSettings, "decades_above")),
+        description="Decades of the front's weight grid below and above the paper's w2.",
+    )
+
+    @field_validator("front_decades")
+    @classmethod
+    def _decades(cls, v: tuple[float, float]) -> tuple[float, float]:
+        if not all(0 < d <= 12 for d in v):
+            raise ValueError("each of front_decades must be in (0, 12] decades")
+        return v
 
 
 class OptimizeStageConfig(StrictModel):
@@ -421,3 +442,13 @@ class OptimizeStageConfig(StrictModel):
     experiment: ExperimentConfig = ExperimentConfig()
     references: ReferencesConfig = ReferencesConfig()
     seed: int = Field(0, ge=0, le=2**63 - 1, description="Root of every trial's SeedSequence.")
+
+    @model_validator(mode="after")
+    def _front_needs_jerk(self) -> OptimizeStageConfig:
+        if self.references.front and self.trajectory.weight_jerk <= 0:
+            raise CrossFieldError(
+                "references.front needs trajectory.weight_jerk > 0 (its log grid is centred there)",
+                "references",
+                "trajectory",
+            )
+        return self

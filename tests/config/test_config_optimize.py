@@ -62,9 +62,22 @@ BAD = [
     ("experiment.runs=[{label: a}, {label: a}]", "unique"),
     ("experiment.runs=[{label: a, scheme: 5}]", "less than or equal to 3"),
     ("references.toppra_grid_points=1", "greater than or equal to 10"),
+    ("references.front_weights=1", "greater than or equal to 2"),
+    ("references.front_weights=201", "less than or equal to 200"),
+    ("references.front_max_iterations=5", "greater than or equal to 10"),
+    ("references.front_decades=[0, 3]", "in (0, 12]"),
+    ("references.front_decades=[3, 13]", "in (0, 12]"),
+    ("references.front_decades=[3]", "references"),
     ("seed=-1", "greater than or equal to 0"),
     ("optimizer.popsize=30", "unknown key"),
 ]
+
+
+def test_front_needs_a_jerk_weight():
+    with pytest.raises(ConfigError, match="weight_jerk > 0"):
+        load_config(OptimizeStageConfig, EXP, ["references.front=true", "trajectory.weight_jerk=0"])
+    cfg = load_config(OptimizeStageConfig, ROOT / "experiments" / "table1.yaml")
+    assert cfg.references.front and cfg.references.front_weights >= 20
 
 
 @pytest.mark.parametrize("override, message", BAD)

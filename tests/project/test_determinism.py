@@ -36,6 +36,10 @@ SMALL_OPTIMIZE = [
     "references.toppra_grid_points=100",
     "--set",
     "optimizer.evaluation_budget=600",
+    "--set",
+    "references.front_weights=3",
+    "--set",
+    "references.front_max_iterations=40",
     "--trials",
     "2",
     "--no-cache",
@@ -70,6 +74,7 @@ def test_optimize_tables_do_not_depend_on_jobs(tmp_path, draft_figures):
     a, b = tmp_path / "j1" / "table1", tmp_path / "j2" / "table1"
     names = set(tables(a))
     assert {"trials.csv", "history.csv", "table1.csv", "best_intervals.csv"} <= names
+    assert {"front.csv", "peer_trajectories.csv"} <= names
     assert differences(a, b) == []
     trials = tables(a)["trials.csv"]
     assert "time_s" not in trials[0] and "best_fitness" in trials[0]

@@ -34,6 +34,8 @@ TINY_TABLE1 = [
     "references.gradient=false",
     "--set",
     "references.toppra=false",
+    "--set",
+    "references.front=false",
 ]
 
 

@@ -28,6 +28,7 @@ from dualarm_cli.robot.dual import build_dual_arm
 from dualarm_cli.runtime.cache import ResultCache
 from dualarm_cli.runtime.io import open_run
 from dualarm_cli.runtime.progress import progress_bar
+from dualarm_cli.stages.optimize.front import with_front, write_front
 from dualarm_cli.stages.optimize.tables import (
     REFERENCES,
     history_table,
@@ -218,6 +219,7 @@ class OptimizeResult(NamedTuple):
         table: One row per trial (:func:`trials_table`). best: The best GA-side trial.
         motion: Both arms along the best trajectory (:func:`arm_motion`).
         toppra: Time-optimal bound, or ``None``. summary: The ``summary.json`` content.
+        front: The time–jerk front and the peer table (``references.front``), or ``None``.
     """
 
     cfg: OptimizeStageConfig
@@ -229,6 +231,7 @@ class OptimizeResult(NamedTuple):
     motion: tuple
     toppra: ToppraBound | None
     summary: dict[str, Any]
+    front: Any = None
 
 
 def compute_optimize(
@@ -268,7 +271,8 @@ def compute_optimize(
     best = min(ga or outcomes, key=lambda o: o.parts.total)
     motion = arm_motion(cfg, waypoints, best.feasible.intervals)
     summary = summarize(cfg, outcomes, table, best, motion, fitness, toppra)
-    return OptimizeResult(cfg, waypoints, fitness, outcomes, table, best, motion, toppra, summary)
+    res = OptimizeResult(cfg, waypoints, fitness, outcomes, table, best, motion, toppra, summary)
+    return with_front(res) if cfg.references.front else res
 
 
 def n_tasks(cfg: OptimizeStageConfig) -> int:
@@ -332,6 +336,8 @@ def write_outputs(run, res: OptimizeResult) -> None:
             x = min(done, key=lambda o: o.parts.total).feasible.intervals
             frame = pd.DataFrame({"index": np.arange(1, len(x) + 1), "interval_s": x})
             run.write_table(f"{algorithm}_intervals", frame, markdown=False)
+    if res.front is not None:
+        write_front(run, res)
     run.write_json("summary.json", res.summary)
 
 

@@ -11,6 +11,7 @@ import pytest
 from output_support import check_output
 from typer.testing import CliRunner
 
+from dualarm_cli import paper
 from dualarm_cli.cli import app
 from dualarm_cli.config.plan import PlanStageConfig
 from dualarm_cli.stages.plan import compute_plan
@@ -29,6 +30,10 @@ SMALL = [
     "optimizer.gradient.max_iterations=60",
     "--set",
     "references.toppra_grid_points=100",
+    "--set",
+    "references.front_weights=3",
+    "--set",
+    "references.front_max_iterations=60",
     "--set",
     "optimizer.evaluation_budget=600",
     "--quiet",
@@ -111,6 +116,32 @@ def test_reported_trajectory_meets_limits_on_denser_sampling(table1):
     assert peaks.velocity[0] <= 0.4 and peaks.acceleration[0] <= 1.0
     summary = json.loads((table1 / "summary.json").read_text())
     assert summary["best_fitness"] == pytest.approx(fit(h), rel=1e-9)
+
+
+@pytest.mark.xdist_group("optimize_table1")
+def test_front_and_peer_table(table1):
+    """The front over 3 weights and the paper's, and one peer row per method plus toppra."""
+    for name in ("front.csv", "front.md", "peer_trajectories.csv", "peer_trajectories.md"):
+        check_output(table1 / name)
+    check_output(table1 / "figure_front.png")
+    front = pd.read_csv(table1 / "front.csv")
+    assert len(front) == 4 and front["paper_weight"].sum() == 1
+    assert front["weight_jerk"].is_monotonic_increasing
+    peers = pd.read_csv(table1 / "peer_trajectories.csv")
+    trials = pd.read_csv(table1 / "trials.csv")
+    methods = [*dict.fromkeys(trials["run"]), "toppra-timed spline"]
+    assert peers["method"].tolist()[: len(methods)] == methods
+    # every method's reported trajectory is within the limits on the dense resampling
+    runs = peers[peers["method"].isin(trials["run"])]
+    assert (runs[["peak_velocity_fraction", "peak_acceleration_fraction"]] <= 1 + 1e-9).all().all()
+    best = trials.loc[trials.groupby("run", sort=False)["best_fitness"].idxmin()]
+    np.testing.assert_allclose(runs["fitness"], best["best_fitness"], rtol=1e-9)
+    summary = json.loads((table1 / "summary.json").read_text())["front"]
+    toppra = peers.set_index("method").loc["toppra-timed spline", "t_f_s"]
+    assert toppra >= summary["toppra_time_optimal_t_f"] - 1e-9
+    position = summary["paper_best_against_front"]["table1"]
+    assert position["paper_best"] == min(paper.TABLES["improved"].best)
+    assert position["front_min_fitness"] == pytest.approx(front["fitness_paper_weights"].min())
 
 
 @pytest.mark.xdist_group("optimize_table1")
