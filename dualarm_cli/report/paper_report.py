@@ -19,6 +19,7 @@ import pandas as pd
 from dualarm_cli import paper
 from dualarm_cli.errors import DualarmError
 from dualarm_cli.report.doc_blocks import sync_doc_blocks
+from dualarm_cli.report.front_report import section_front
 from dualarm_cli.report.provenance import provenance
 from dualarm_cli.report.verdicts import PARTLY, WITHIN, Verdict, markdown, verdicts
 from dualarm_cli.runtime.files import atomic_write_text, markdown_table, replace_between_markers
@@ -360,6 +361,7 @@ def write_report(root: Path) -> Path:
         "—: not run or no value.\n\n"
         + _with_source(root, "plan", _section(root, "plan", section_plan))
         + _section(root, "optimize", section_optimize)
+        + _section(root, "optimize", section_front)
         + _with_source(root, "control", _section(root, "control", section_control))
         + _with_source(root, "transport", _section(root, "transport", section_transport))
     )
