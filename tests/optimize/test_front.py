@@ -17,7 +17,7 @@ from dualarm_cli.optimize.front import (
 )
 from dualarm_cli.optimize.gradient import gradient
 from dualarm_cli.optimize.params import GradientParams
-from dualarm_cli.optimize.peers import dense_peaks, intervals_from_times, trajectory_row
+from dualarm_cli.optimize.trajectory_peers import dense_peaks, intervals_from_times, trajectory_row
 from dualarm_cli.optimize.result import Bounds
 from dualarm_cli.optimize.toppra_bound import time_optimal_duration, times_at
 from dualarm_cli.runtime.parallel import one_blas_thread

@@ -3,7 +3,7 @@
 With ``references.front`` on, after the trials: the front of eq (9) over a log grid of
 jerk weights (:mod:`dualarm_cli.optimize.front`), anchored at the gradient optimizer's
 result at the paper's weights, and one row per method (its best trial) and for the
-waypoints timed by toppra (:mod:`dualarm_cli.optimize.peers`). Written as ``front``,
+waypoints timed by toppra (:mod:`dualarm_cli.optimize.trajectory_peers`). Written as ``front``,
 ``peer_trajectories`` and ``figure_front``; ``summary.json`` gets a ``front`` entry saying
 where the papers' best values lie against the front.
 """
@@ -25,7 +25,7 @@ from dualarm_cli.optimize.front import (
     time_jerk_front,
 )
 from dualarm_cli.optimize.gradient import gradient
-from dualarm_cli.optimize.peers import intervals_from_times, trajectory_row
+from dualarm_cli.optimize.trajectory_peers import intervals_from_times, trajectory_row
 from dualarm_cli.optimize.result import Bounds
 from dualarm_cli.runtime.parallel import one_blas_thread
 from dualarm_cli.stages.optimize.tables import REFERENCES
