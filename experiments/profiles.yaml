@@ -11,9 +11,12 @@ full:
     - "motion.trial_intervals_csv={results}/optimize/table2/trial_intervals.csv"
   fastest: ["motion.intervals_csv={results}/optimize/table2/gradient_intervals.csv"]
 ci:                       # the same pipeline, smaller: a few minutes; CI compares its tables
-  # the peers at a fixed small budget (not the GA's): a few seconds, the pipeline only
-  table1: ["experiment.trials=2", "optimizer.generations=30", "references.peers.budget=1000"]
-  table2: ["experiment.trials=2", "optimizer.generations=30", "references.peers.budget=1000"]
+  # the peers at a fixed small budget (not the GA's), the front over 6 jerk weights at 500
+  # iterations each: a few seconds, the pipeline only
+  table1: ["experiment.trials=2", "optimizer.generations=30", "references.peers.budget=1000",
+           "references.front_weights=6", "references.front_max_iterations=500"]
+  table2: ["experiment.trials=2", "optimizer.generations=30", "references.peers.budget=1000",
+           "references.front_weights=6", "references.front_max_iterations=500"]
   readings:               # 2 readings x scheme 1 x 2 trials at 20 generations (a few seconds)
     - "sweep.only=[printed, minimize_log]"
     - "sweep.axes.optimizer.scheme=[1]"

@@ -23,4 +23,5 @@ references:
   peers:                  # beyond the paper: simple methods at the improved GA's budget
     methods: [es_log, de, dual_annealing, random_search]
     budget: matched       # the median evaluations of the first improved run's trials
+  front: true             # the time–jerk front of eq (9) and the peer table of trajectories
 seed: 0

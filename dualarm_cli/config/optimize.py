@@ -2,8 +2,9 @@
 
 Sections: ``trajectory`` (the fitness of eq 9: limits, weights, sampling), ``optimizer``
 (the GA parameters of §5.2, Newton of eq 12, schemes of eq 13, the gradient optimizer),
-``experiment`` (which runs make up a table, trials, jobs) and ``references`` (gradient and
-toppra beside the GA). Every range is validated; a bad value is a one-line ConfigError.
+``experiment`` (which runs make up a table, trials, jobs) and ``references`` (gradient,
+CMA-ES and toppra beside the GA; the time–jerk front and the peer table of trajectories).
+Every range is validated; a bad value is a one-line ConfigError.
 """
 
 from __future__ import annotations
@@ -17,10 +18,11 @@ from dualarm_cli.config.base import CrossFieldError, StrictModel, default_of
 from dualarm_cli.config.peers import PeersConfig
 from dualarm_cli.config.plan import PlannerConfig
 from dualarm_cli.config.robot import RobotConfig
+from dualarm_cli.config.trajectory import TrajectoryConfig
 from dualarm_cli.errors import PluginError
+from dualarm_cli.optimize.front import FrontSettings
 from dualarm_cli.optimize.params import CMAParams, GAParams, GradientParams
 from dualarm_cli.plugins import registry
-from dualarm_cli.trajectory.fitness import FitnessSettings
 
 GA_ALGORITHMS = ("sga", "esga", "improved")
 #: Largest time interval [s]: 50 of them stay within an hour of motion.
@@ -40,84 +42,6 @@ def _check_algorithm(value: str) -> str:
 
 Algorithm = Annotated[str, AfterValidator(_check_algorithm)]
 Settings = dict[str, JsonValue]
-
-
-class TrajectoryConfig(StrictModel):
-    """Fitness of eq (9): ``f = w1 t_f² + w2 ∫jerk² + n Pv + m Pa``, Pv and Pa the squared
-    excesses over Vmax and Amax (the reading of ``docs/decisions.md``)."""
-
-    max_velocity_rad_s: float = Field(
-        default_of(FitnessSettings, "max_velocity_rad_s"), gt=0, le=100, description="Vmax [rad/s]."
-    )
-    max_acceleration_rad_s2: float = Field(
-        default_of(FitnessSettings, "max_acceleration_rad_s2"),
-        gt=0,
-        le=1000,
-        description="Amax [rad/s²].",
-    )
-    weight_time: float = Field(
-        default_of(FitnessSettings, "weight_time"),
-        ge=0,
-        le=1e6,
-        description="w1, multiplies t_f² [1/s²].",
-    )
-    weight_jerk: float = Field(
-        default_of(FitnessSettings, "weight_jerk"),
-        ge=0,
-        le=1e6,
-        description="w2, multiplies ∫jerk² dt.",
-    )
-    weight_velocity: float = Field(
-        default_of(FitnessSettings, "weight_velocity"),
-        ge=0,
-        le=1e9,
-        description="n, multiplies Pv.",
-    )
-    weight_acceleration: float = Field(
-        default_of(FitnessSettings, "weight_acceleration"),
-        ge=0,
-        le=1e9,
-        description="m, multiplies Pa.",
-    )
-    samples_per_interval: int = Field(
-        default_of(FitnessSettings, "samples_per_interval"),
-        ge=2,
-        le=1000,
-        description="Dense fixed sampling of Pv, Pa: fractions k/K, k = 0…K−1, of every interval.",
-    )
-    check_samples_per_interval: int = Field(
-        default_of(FitnessSettings, "check_samples_per_interval"),
-        ge=2,
-        le=100_000,
-        description="Denser sampling used to check and report the limits of a result.",
-    )
-    feasibility_margin: float = Field(
-        default_of(FitnessSettings, "feasibility_margin"),
-        ge=0,
-        le=0.1,
-        description="Relative extra time scaling when a result is scaled onto the limits.",
-    )
-    static_joint_tolerance_rad: float = Field(
-        default_of(FitnessSettings, "static_joint_tolerance_rad"),
-        ge=0,
-        le=1e-3,
-        description="Joints whose waypoints span less than this [rad] are left out of the "
-        "fitness (their terms are below 1e-12).",
-    )
-
-    @model_validator(mode="after")
-    def _check_denser(self) -> TrajectoryConfig:
-        if self.check_samples_per_interval < self.samples_per_interval:
-            raise CrossFieldError(
-                "check_samples_per_interval must be ≥ samples_per_interval",
-                "check_samples_per_interval",
-                "samples_per_interval",
-            )
-        return self
-
-    def to_settings(self) -> FitnessSettings:
-        """The library's :class:`~dualarm_cli.trajectory.fitness.FitnessSettings`."""
-        return FitnessSettings(**self.model_dump())
 
 
 class GradientConfig(StrictModel):
@@ -412,6 +336,25 @@ class ReferencesConfig(StrictModel):
     toppra: bool = True
     toppra_grid_points: int = Field(1000, ge=10, le=100_000, description="TOPP-RA grid size.")
     peers: PeersConfig = PeersConfig()
+    front: bool = Field(False, description="The time–jerk front of eq (9) and the peer table.")
+    front_weights: int = Field(default_of(FrontSettings, "weights"), ge=2, le=200)
+    front_max_iterations: int = Field(
+        default_of(FrontSettings, "max_iterations"),
+        ge=10,
+        le=100_000,
+        description="L-BFGS-B iterations per weight of the front.",
+    )
+    front_decades: tuple[float, float] = Field(
+        (default_of(FrontSettings, "decades_below"), default_of(FrontSettings, "decades_above")),
+        description="Decades of the front's weight grid below and above the paper's w2.",
+    )
+
+    @field_validator("front_decades")
+    @classmethod
+    def _decades(cls, v: tuple[float, float]) -> tuple[float, float]:
+        if not all(0 < d <= 12 for d in v):
+            raise ValueError("each of front_decades must be in (0, 12] decades")
+        return v
 
 
 class OptimizeStageConfig(StrictModel):
@@ -424,3 +367,13 @@ class OptimizeStageConfig(StrictModel):
     experiment: ExperimentConfig = ExperimentConfig()
     references: ReferencesConfig = ReferencesConfig()
     seed: int = Field(0, ge=0, le=2**63 - 1, description="Root of every trial's SeedSequence.")
+
+    @model_validator(mode="after")
+    def _front_needs_jerk(self) -> OptimizeStageConfig:
+        if self.references.front and self.trajectory.weight_jerk <= 0:
+            raise CrossFieldError(
+                "references.front needs trajectory.weight_jerk > 0 (its log grid is centred there)",
+                "references",
+                "trajectory",
+            )
+        return self

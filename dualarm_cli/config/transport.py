@@ -26,9 +26,10 @@ from dualarm_cli.config.common import (
     check_runs,
 )
 from dualarm_cli.config.control import BoundsConfig, ControllersConfig
-from dualarm_cli.config.optimize import OptimizerConfig, TrajectoryConfig
+from dualarm_cli.config.optimize import OptimizerConfig
 from dualarm_cli.config.plan import PlannerConfig
 from dualarm_cli.config.robot import RobotConfig
+from dualarm_cli.config.trajectory import TrajectoryConfig
 
 BoxModelName = Literal["none", "half_at_grasp", "half_at_centre", "estimated"]
 

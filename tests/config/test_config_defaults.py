@@ -11,8 +11,9 @@ import pytest
 
 from dualarm_cli.config.base import default_of
 from dualarm_cli.config.control import BLFConfig, ComputedTorqueConfig
-from dualarm_cli.config.optimize import CMAConfig, GradientConfig, OptimizerConfig, TrajectoryConfig
+from dualarm_cli.config.optimize import CMAConfig, GradientConfig, OptimizerConfig
 from dualarm_cli.config.robot import IKConfig, RobotConfig
+from dualarm_cli.config.trajectory import TrajectoryConfig
 from dualarm_cli.config.transport import EstimatorConfig
 from dualarm_cli.control.blf_pd import paper_gains
 from dualarm_cli.control.computed_torque import ComputedTorqueGains

@@ -15,7 +15,7 @@ import sys
 import numpy as np
 import pytest
 
-from dualarm_cli.config.optimize import TrajectoryConfig
+from dualarm_cli.config.trajectory import TrajectoryConfig
 from dualarm_cli.errors import DualarmError
 from dualarm_cli.runtime import kernel_switch
 from dualarm_cli.trajectory import kernel_api
@@ -135,7 +135,7 @@ with warnings.catch_warnings(record=True) as caught:
     warnings.simplefilter("always")
     from dualarm_cli.trajectory import kernel
 assert any("cannot cache" in str(w.message) for w in caught), caught
-from dualarm_cli.config.optimize import TrajectoryConfig
+from dualarm_cli.config.trajectory import TrajectoryConfig
 from dualarm_cli.trajectory.fitness import make_fitness
 q = np.linspace(0, 1, 11)[:, None] * np.array([1.0, 0.5])
 fit = make_fitness(q, TrajectoryConfig())

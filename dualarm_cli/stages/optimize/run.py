@@ -28,6 +28,7 @@ from dualarm_cli.robot.dual import build_dual_arm
 from dualarm_cli.runtime.cache import ResultCache
 from dualarm_cli.runtime.io import open_run
 from dualarm_cli.runtime.progress import progress_bar
+from dualarm_cli.stages.optimize.front import with_front, write_front
 from dualarm_cli.stages.optimize.peers import (
     n_peer_tasks,
     peer_budget,
@@ -227,6 +228,7 @@ class OptimizeResult(NamedTuple):
         motion: Both arms along the best trajectory (:func:`arm_motion`).
         toppra: Time-optimal bound, or ``None``. summary: The ``summary.json`` content.
         peers: The peers' table (:func:`~dualarm_cli.stages.optimize.peers.peers_table`).
+        front: The time–jerk front and the peer table (``references.front``), or ``None``.
     """
 
     cfg: OptimizeStageConfig
@@ -239,6 +241,7 @@ class OptimizeResult(NamedTuple):
     toppra: ToppraBound | None
     summary: dict[str, Any]
     peers: pd.DataFrame
+    front: Any = None
 
 
 def compute_optimize(
@@ -290,9 +293,10 @@ def compute_optimize(
     summary = summarize(cfg, outcomes, table, best, motion, fitness, toppra)
     peers = peers_table(cfg, table, budget)
     summary["peers"] = peers_summary(peers, budget)
-    return OptimizeResult(
+    res = OptimizeResult(
         cfg, waypoints, fitness, outcomes, table, best, motion, toppra, summary, peers
     )
+    return with_front(res) if cfg.references.front else res
 
 
 def n_tasks(cfg: OptimizeStageConfig) -> int:
@@ -364,6 +368,8 @@ def write_outputs(run, res: OptimizeResult) -> None:
             x = min(done, key=lambda o: o.parts.total).feasible.intervals
             frame = pd.DataFrame({"index": np.arange(1, len(x) + 1), "interval_s": x})
             run.write_table(f"{algorithm}_intervals", frame, markdown=False)
+    if res.front is not None:
+        write_front(run, res)
     run.write_json("summary.json", res.summary)
 
 
