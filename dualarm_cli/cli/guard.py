@@ -10,6 +10,7 @@ from __future__ import annotations
 import logging
 import sys
 from collections.abc import Callable
+from pathlib import Path
 
 import typer
 from rich.console import Console
@@ -48,12 +49,19 @@ def _setup_logging(quiet: bool) -> None:
     logging.getLogger("dualarm_cli").setLevel(logging.WARNING if quiet else logging.INFO)
 
 
-def run_guarded(fn: Callable[[], dict | None], quiet: bool, cache: bool = True) -> None:
+def run_guarded(
+    fn: Callable[[], dict | None],
+    quiet: bool,
+    cache: bool = True,
+    results: Path | None = None,
+) -> None:
     """Runs a stage; one-line error and exit 2 on a :class:`DualarmError`.
 
     Args:
         fn: The stage. quiet: No summary. cache: Whether the run uses the result cache
             (``--no-cache`` turns it off), for what an interruption says was kept.
+        results: The results folder of ``reproduce``, whose cache is beside it
+            (:func:`~dualarm_cli.runtime.cache.cache_beside`), for the same line.
     """
     _setup_logging(quiet)
     try:
@@ -67,7 +75,7 @@ def run_guarded(fn: Callable[[], dict | None], quiet: bool, cache: bool = True) 
             err_console.print(detail, markup=False, highlight=False, end="", soft_wrap=True)
         raise typer.Exit(code=2) from None
     except KeyboardInterrupt as exc:
-        line = _interrupted_line(cache)
+        line = _interrupted_line(cache, results)
         if isinstance(exc, PluginInterrupt):
             line = f"{exc}; {line}"
         err_console.print(line, markup=False, highlight=False, soft_wrap=True)
@@ -79,11 +87,15 @@ def run_guarded(fn: Callable[[], dict | None], quiet: bool, cache: bool = True) 
         print_summary(out_console, summary, summary.pop("_written", []))
 
 
-def _interrupted_line(use_cache: bool = True) -> str:
+def _interrupted_line(use_cache: bool = True, results: Path | None = None) -> str:
     """What an interrupted run kept and how to resume it (one line)."""
-    from dualarm_cli.runtime.cache import ResultCache
+    from dualarm_cli.runtime.cache import ResultCache, cache_beside
 
-    cache = ResultCache.from_env()
+    if results is None:
+        cache = ResultCache.from_env()
+    else:
+        with cache_beside(results):
+            cache = ResultCache.from_env()
     kept = (
         f"finished trials and simulations are kept in the result cache {cache.root}; run the "
         "same command again to resume"

@@ -26,6 +26,7 @@ from dualarm_cli.cli.options import (
     QuietOpt,
     SchedulerOpt,
     SetOpt,
+    SimJobsOpt,
 )
 
 app = typer.Typer(
@@ -215,6 +216,8 @@ def control(
     out: OutOpt = None,
     quiet: QuietOpt = False,
     allow_reference: AllowReferenceOpt = False,
+    jobs: SimJobsOpt = None,
+    scheduler: SchedulerOpt = None,
     no_cache: NoCacheOpt = False,
 ) -> None:
     """Single-arm barrier-Lyapunov PD versus PD and computed torque in MuJoCo (paper §4, §6)."""
@@ -224,6 +227,8 @@ def control(
         (config, set_, out, quiet, allow_reference),
         "results/control",
         cache=not no_cache,
+        jobs=jobs,
+        scheduler=scheduler,
     )
 
 
@@ -234,6 +239,8 @@ def transport(
     out: OutOpt = None,
     quiet: QuietOpt = False,
     allow_reference: AllowReferenceOpt = False,
+    jobs: SimJobsOpt = None,
+    scheduler: SchedulerOpt = None,
     no_cache: NoCacheOpt = False,
 ) -> None:
     """The 10 kg dual-arm lift in MuJoCo (paper §4.3, §6): Figures 9–10 and a table."""
@@ -243,6 +250,8 @@ def transport(
         (config, set_, out, quiet, allow_reference),
         "results/transport",
         cache=not no_cache,
+        jobs=jobs,
+        scheduler=scheduler,
     )
 
 
@@ -269,11 +278,24 @@ def reproduce(
     ] = None,
     quiet: QuietOpt = False,
     allow_reference: AllowReferenceOpt = False,
+    jobs: Annotated[
+        int | None,
+        typer.Option(
+            help="Local worker processes of every step (default: each step's own: "
+            "experiment.jobs for the optimizer steps, $DUALARM_SIM_JOBS or the cores for "
+            "the simulations)."
+        ),
+    ] = None,
+    scheduler: SchedulerOpt = None,
 ) -> None:
     """The whole paper: plan, Tables 1–2, control, transport, then REPORT.md (one display)."""
     from dualarm_cli.stages.reproduce import reproduce as run
 
-    run_guarded(lambda: run(results, profile, experiments, quiet, only, allow_reference), quiet)
+    run_guarded(
+        lambda: run(results, profile, experiments, quiet, only, allow_reference, jobs, scheduler),
+        quiet,
+        results=results,
+    )
 
 
 @app.command()

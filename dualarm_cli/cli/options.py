@@ -44,6 +44,13 @@ JobsOpt = Annotated[
     int | None,
     typer.Option(help="Sets experiment.jobs (default: the config's): local worker processes."),
 ]
+SimJobsOpt = Annotated[
+    int | None,
+    typer.Option(
+        help="Local worker processes for the simulations and figures (default: "
+        "$DUALARM_SIM_JOBS or the cores)."
+    ),
+]
 SchedulerOpt = Annotated[
     str | None,
     typer.Option(

@@ -2,13 +2,17 @@
 
 What was run, the headline numbers with the paper's beside them (from
 :mod:`dualarm_cli.paper`), and where the files went; the full detail stays in the run's
-``summary.json``. The only module that prints besides the CLI.
+``summary.json``. Every row is one line whatever the terminal's width (a cell too long
+for it ends in an ellipsis), so the table is at most :data:`MAX_LINES` lines: a title,
+the header, its rule and :data:`MAX_ROWS` rows. ``reproduce`` ends with the verdicts per
+claim group and the whole run's wall time. The only module that prints besides the CLI.
 """
 
 from __future__ import annotations
 
 from typing import Any
 
+from rich import box
 from rich.console import Console
 from rich.markup import escape
 from rich.table import Table
@@ -16,6 +20,10 @@ from rich.table import Table
 from dualarm_cli import paper
 
 MAX_LINES = 15
+#: Rows of the table: the title, the header and the rule under it take three lines.
+MAX_ROWS = MAX_LINES - 3
+#: Widest value column [characters] kept whole at the expense of the names' column.
+MAX_VALUE_WIDTH = 28
 
 
 def _g(x: Any, digits: int = 4) -> str:
@@ -61,7 +69,10 @@ def _optimize(s: dict[str, Any]) -> list[tuple[str, str, str]]:
 def _control(s: dict[str, Any]) -> list[tuple[str, str, str]]:
     runs = s.get("runs") or {}
     rows = []
-    for name, r in list(runs.items())[: MAX_LINES - 5]:
+    # two verdict rows and the files' row stay; the runs share the rest
+    room = MAX_ROWS - 3
+    shown = list(runs.items()) if len(runs) <= room else list(runs.items())[: room - 1]
+    for name, r in shown:
         rows.append(
             (
                 f"{name}: max |e1| [rad], status",
@@ -69,6 +80,8 @@ def _control(s: dict[str, Any]) -> list[tuple[str, str, str]]:
                 "",
             )
         )
+    if len(shown) < len(runs):
+        rows.append((f"… {len(runs) - len(shown)} more runs", "tracking.md", ""))
     held = s.get("barrier_held_by_proposed")
     rows.append(("barrier held by the proposed law", "yes" if held else "no", "yes"))
     base, prop = runs.get(s.get("baseline_run"), {}), runs.get(s.get("proposed_run"), {})
@@ -119,25 +132,82 @@ def _generic(s: dict[str, Any]) -> list[tuple[str, str, str]]:
     return out
 
 
-BUILDERS = {"optimize": _optimize, "control": _control, "transport": _transport}
+def _reproduce(s: dict[str, Any]) -> list[tuple[str, str, str]]:
+    rows = []
+    for group, counts in (s.get("verdicts") or {}).items():
+        n = sum(counts.values())
+        tally = ", ".join(f"{k} {counts[k]}" for k in sorted(counts, key=_HOLDS_ORDER))
+        rows.append((f"{group}: {n} claim{'s' if n != 1 else ''}", tally, ""))
+    rows = rows[: MAX_ROWS - 3]
+    if "total_wall_s" in s:
+        steps = [k.removesuffix("_wall_s") for k in s if k.endswith("_wall_s")]
+        steps = [k for k in steps if k != "total"]
+        slowest = max(steps, key=lambda k: s[f"{k}_wall_s"], default=None)
+        rows.append(("full run wall time [s]", _g(s["total_wall_s"]), ""))
+        if slowest:
+            rows.append((f"slowest step: {slowest} [s]", _g(s[f"{slowest}_wall_s"]), ""))
+    if "report" in s:
+        rows.append(("verdicts and every table", str(s["report"]), ""))
+    return rows
+
+
+def _HOLDS_ORDER(word: str) -> tuple[int, str]:
+    order = {"yes": 0, "partly": 1, "no": 2}
+    return order.get(word, 3), word
+
+
+BUILDERS = {
+    "optimize": _optimize,
+    "control": _control,
+    "transport": _transport,
+    "reproduce": _reproduce,
+}
+#: The columns' headers: ours beside the paper's, or (reproduce) claims and how they hold.
+HEADERS = {"reproduce": ("claims", "hold", "")}
 
 
 def summary_rows(summary: dict[str, Any]) -> list[tuple[str, str, str]]:
-    """(figure, ours, paper) rows of a stage's summary, at most MAX_LINES − 1 of them."""
+    """(figure, ours, paper) rows of a stage's summary, at most :data:`MAX_ROWS` − 1."""
     stage = str(summary.get("stage", ""))
     rows = BUILDERS.get(stage, _generic)(summary)
-    return rows[: MAX_LINES - 1]
+    return rows[: MAX_ROWS - 1]
 
 
 def print_summary(console: Console, summary: dict[str, Any], written: list[str] = ()) -> None:
-    """Prints the stage's verdict lines and where its files went (≤ MAX_LINES rows)."""
-    table = Table(title=str(summary.get("stage", "summary")), show_header=True)
-    table.add_column("figure")
-    table.add_column("ours", justify="right")
-    table.add_column("paper", justify="right")
+    """Prints the stage's verdict lines and where its files went (≤ MAX_LINES lines).
+
+    The paper's column is left out when no row has a paper value.
+    """
+    stage = str(summary.get("stage", "summary"))
+    title = stage if "profile" not in summary else f"{stage} ({summary['profile']})"
     rows = summary_rows(summary)
     if written:
-        rows = [*rows[: MAX_LINES - 1], ("written to", ", ".join(written), "")]
-    for row in rows:
-        table.add_row(*(escape(str(c)) for c in row))  # units like [m] are not markup
+        rows = [*rows[: MAX_ROWS - 1], ("written to", ", ".join(written), "")]
+    headers = HEADERS.get(stage, ("figure", "ours", "paper"))
+    n_cols = 3 if any(r[2] for r in rows) else 2
+    cells = [[str(c) for c in r[:n_cols]] for r in rows]
+    widths = _widths(console.width, list(headers[:n_cols]), cells)
+    table = Table(title=title, box=box.SIMPLE_HEAD, show_edge=False, pad_edge=False)
+    for i, (header, width) in enumerate(zip(headers, widths, strict=False)):
+        table.add_column(header, justify="left" if i == 0 else "right", no_wrap=True, width=width)
+    for row in cells:  # units like [m] are not markup
+        table.add_row(*(escape(_fit(c, w)) for c, w in zip(row, widths, strict=True)))
     console.print(table)
+
+
+#: Characters between two columns (the padding either side of the invisible rule).
+GAP = 3
+
+
+def _widths(total: int, headers: list[str], cells: list[list[str]]) -> list[int]:
+    """Column widths that fit ``total`` characters: each value column as wide as its
+    content up to :data:`MAX_VALUE_WIDTH`, the names' column the rest (one line per row:
+    a longer cell ends in an ellipsis rather than wrapping)."""
+    natural = [max(len(h), *(len(r[i]) for r in cells)) for i, h in enumerate(headers)]
+    values = [min(w, MAX_VALUE_WIDTH) for w in natural[1:]]
+    room = total - sum(values) - GAP * (len(headers) - 1)
+    return [max(8, min(natural[0], room)), *values]
+
+
+def _fit(text: str, width: int) -> str:
+    return text if len(text) <= width else text[: width - 1] + "…"

@@ -5,9 +5,11 @@ transport stage's lifts are independent: each is a pure function of the stage's 
 set-up (reference, bounds, noise, models) and of its own item (run and case). So are
 their outputs (each figure from its arrays, each rendered frame from its state).
 :func:`map_shared` computes ``fn(shared, item)`` for every item, in this process
-(``jobs = 1``) or in ``jobs`` worker processes, and returns the results in item order; a
-worker gets ``shared`` once, when it starts (inherited through ``fork`` where the platform
-has it, else pickled once per worker), and each item then costs only its own arguments.
+(``jobs = 1``), in ``jobs`` worker processes, or on the workers of a Dask cluster
+(``scheduler``), and returns the results in item order; a local worker gets ``shared``
+once, when it starts (inherited through ``fork`` where the platform has it, else pickled
+once per worker), a Dask worker once per cluster (scattered with ``broadcast=True``), and
+each item then costs only its own arguments.
 
 Results do not depend on ``jobs``: every item carries or derives all it needs (the noise
 of the robustness cases is drawn once into ``shared``), and MuJoCo, Pinocchio and the
@@ -17,6 +19,7 @@ BLAS/OpenMP thread (:func:`dualarm_cli.runtime.parallel.limit_worker_threads`).
 
 from __future__ import annotations
 
+import logging
 import multiprocessing
 import os
 import pickle
@@ -30,12 +33,15 @@ from dualarm_cli.errors import DualarmError
 from dualarm_cli.runtime.parallel import (
     InlineExecutor,
     WorkerLostError,
+    check_scheduler,
     completed,
+    connect_scheduler,
     ignore_interrupts,
     limit_worker_threads,
     stop_workers,
 )
 
+log = logging.getLogger(__name__)
 S = TypeVar("S")
 T = TypeVar("T")
 R = TypeVar("R")
@@ -86,6 +92,13 @@ def _call(task: tuple[Callable[[Any, Any], Any], Any]) -> Any:
         except Exception:
             raise DualarmError(str(exc)) from None
         raise
+
+
+def _call_with(task: tuple[Callable[[Any, Any], Any], Any, Any]) -> Any:
+    """Runs one item on a Dask worker, ``shared`` handed in with it (a scattered future
+    the scheduler resolves to the worker's copy)."""
+    fn, shared, item = task
+    return fn(shared, item)
 
 
 def _context() -> multiprocessing.context.BaseContext:
@@ -144,8 +157,9 @@ def map_shared(
     items: Sequence[T],
     jobs: int = 1,
     on_result: Callable[[int, R], None] | None = None,
+    scheduler: str | None = None,
 ) -> list[R]:
-    """``[fn(shared, item) for item in items]``, in ``jobs`` processes.
+    """``[fn(shared, item) for item in items]``, in ``jobs`` processes or on a Dask cluster.
 
     Args:
         fn: A module-level function (workers receive it by reference).
@@ -154,12 +168,23 @@ def map_shared(
         jobs: Worker processes; 1 (or a single item) runs here, in item order.
         on_result: Called as ``on_result(index, result)`` in this process as each item
             finishes (in completion order), e.g. to store it in a cache.
+        scheduler: Address of a Dask scheduler (``tcp://HOST:PORT``); ``jobs`` is then
+            ignored and the items run on its workers, which must import ``fn``'s module.
 
     Returns:
         The results in item order.
+
+    Raises:
+        DualarmError: A malformed address or no Dask scheduler answering there.
     """
-    jobs = max(1, min(jobs, len(items)))
     out: list[Any] = [None] * len(items)
+    if scheduler and items:
+        for i, value in _on_cluster(fn, shared, items, check_scheduler(scheduler)):
+            out[i] = value
+            if on_result is not None:
+                on_result(i, value)
+        return out
+    jobs = max(1, min(jobs, len(items)))
     with shared_pool(shared, jobs) as pool:
         if pool.inline:  # one at a time, so an interruption keeps every finished item
             for i, item in enumerate(items):
@@ -172,3 +197,18 @@ def map_shared(
             if on_result is not None:
                 on_result(i, value)
     return out
+
+
+def _on_cluster(
+    fn: Callable[[Any, Any], Any], shared: Any, items: Sequence[Any], scheduler: str
+) -> Iterator[tuple[int, Any]]:
+    """``(index, fn(shared, item))`` from the Dask cluster at ``scheduler``, as each finishes."""
+    client = connect_scheduler(scheduler)
+    log.info("running %d items on the Dask cluster at %s", len(items), scheduler)
+    try:
+        # the set-up once per worker, not once per item (it holds the sampled reference)
+        [remote] = client.scatter([shared], broadcast=True, hash=False)
+        executor = client.get_executor(pure=False)
+        yield from completed(executor, _call_with, [(fn, remote, item) for item in items])
+    finally:
+        client.close()

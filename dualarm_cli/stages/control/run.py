@@ -27,6 +27,7 @@ from dualarm_cli.errors import SimulationError
 from dualarm_cli.robot.model import NQ, Arm, resolve_model_file
 from dualarm_cli.runtime.cache import CacheKey, ResultCache, file_digest, make_key
 from dualarm_cli.runtime.io import open_run
+from dualarm_cli.runtime.parallel import check_scheduler
 from dualarm_cli.runtime.pool import default_jobs, map_shared
 from dualarm_cli.runtime.progress import progress_bar
 from dualarm_cli.sim import (
@@ -213,8 +214,10 @@ def run_cases(
     cache: ResultCache | None = None,
     jobs: int = 1,
     progress=None,
+    scheduler: str | None = None,
 ) -> list[RunOutcome]:
-    """Every (run, case) simulated, in ``jobs`` processes; outcomes in item order.
+    """Every (run, case) simulated, in ``jobs`` processes or on the Dask cluster at
+    ``scheduler``; outcomes in item order.
 
     Each item done before with the same config is loaded from ``cache``, and each new one
     is stored as soon as it finishes. The runs are independent (each builds its own scene
@@ -237,7 +240,7 @@ def run_cases(
             cache.store(keys[todo[j]], outcome)
         advance()
 
-    map_shared(_run_item, setup, [items[i] for i in todo], jobs, finished)
+    map_shared(_run_item, setup, [items[i] for i in todo], jobs, finished, scheduler)
     return out  # type: ignore[return-value]
 
 
@@ -257,13 +260,18 @@ def warn_meaningless(cfg: ControlStageConfig) -> list[str]:
 
 
 def compute_control(
-    cfg: ControlStageConfig, progress=None, cache: ResultCache | None = None, jobs: int = 1
+    cfg: ControlStageConfig,
+    progress=None,
+    cache: ResultCache | None = None,
+    jobs: int = 1,
+    scheduler: str | None = None,
 ) -> ControlResult:
     """Every nominal run, then every robustness case of the listed runs (no output files).
 
     With a ``cache``, each simulation done before with the same config is loaded, and each
-    new one is stored as soon as it finishes. ``jobs``: worker processes
-    for the simulations (:func:`run_cases`); the result does not depend on it.
+    new one is stored as soon as it finishes. ``jobs``: worker processes for the
+    simulations (:func:`run_cases`), or ``scheduler``: the address of a Dask cluster to
+    run them on; the result depends on neither.
     """
     controllers.resolve_controllers(cfg.all_runs)  # a bad plug-in fails before any work
     warn_meaningless(cfg)
@@ -277,7 +285,7 @@ def compute_control(
         items += [
             (by_name[name], case) for case in robustness_cases(cfg) for name in cfg.robustness_runs
         ]
-    outs = run_cases(setup, items, cache, jobs, progress)
+    outs = run_cases(setup, items, cache, jobs, progress, scheduler)
     nominal = {run.name: o for run, o in zip(cfg.all_runs, outs, strict=False)}
     return ControlResult(setup, nominal, outs[len(cfg.all_runs) :])
 
@@ -294,16 +302,21 @@ def run_from_cli(
     quiet: bool,
     cache: bool = True,
     jobs: int | None = None,
+    scheduler: str | None = None,
 ) -> dict:
     """Loads the config, runs every controller, writes ``results/control`` atomically.
 
     ``jobs``: worker processes for the simulations and the figures; default
     :func:`~dualarm_cli.runtime.pool.default_jobs` (``$DUALARM_SIM_JOBS`` or the cores).
+    ``scheduler``: a Dask scheduler's address; the simulations run on its workers (the
+    figures still in ``jobs`` local processes).
     """
+    if scheduler:
+        check_scheduler(scheduler)
     cfg = load_config(ControlStageConfig, config_path, overrides)
     jobs = default_jobs() if jobs is None else jobs
     with progress_bar("control: closed-loop runs", n_runs(cfg), quiet) as advance:
-        res = compute_control(cfg, advance, ResultCache.from_env(cache), jobs)
+        res = compute_control(cfg, advance, ResultCache.from_env(cache), jobs, scheduler)
     with open_run(out, "control", cfg, cfg.seed) as run_dir:
         summary = write_outputs(run_dir, res, jobs)
         failed = [

@@ -31,6 +31,7 @@ from dualarm_cli.planning.timeline import dual_reference
 from dualarm_cli.robot.dual import DualArm, build_dual_arm
 from dualarm_cli.runtime.cache import ResultCache
 from dualarm_cli.runtime.io import open_run
+from dualarm_cli.runtime.parallel import check_scheduler
 from dualarm_cli.runtime.pool import default_jobs, map_shared
 from dualarm_cli.runtime.progress import progress_bar
 from dualarm_cli.sim import SimSettings
@@ -110,12 +111,14 @@ def master_timing(
     waypoints: np.ndarray,
     cache: ResultCache | None = None,
     given: tuple[np.ndarray, str] | None = None,
+    scheduler: str | None = None,
 ) -> MasterTiming:
     """Reads the intervals, or optimizes them on the spot (seed ``cfg.seed``, the best of
     ``motion.optimize_trials`` trials, seeded as ``optimize`` seeds them).
 
     ``given``: intervals [s] (n,) and a description of where they come from, used instead
-    (the lifts over every trial of :mod:`.transport_trials`).
+    (the lifts over every trial of :mod:`.transport_trials`). ``scheduler``: a Dask
+    scheduler's address to run the on-the-spot trials on.
     """
     from dualarm_cli.stages.trials import TrialTask, run_trials, trial_seeds
 
@@ -136,7 +139,7 @@ def master_timing(
             )
             for t in range(n)
         ]
-        outs = run_trials(tasks, cache=cache)
+        outs = run_trials(tasks, cache=cache, scheduler=scheduler)
         best = min(outs, key=lambda out: out.parts.total)
         x = best.feasible.intervals
         how = f" (scheme {o.scheme}, newton {o.newton_mode})" if o.algorithm == "improved" else ""
@@ -190,8 +193,11 @@ def master_from_csv(cfg: TransportStageConfig, dual: DualArm) -> MasterTiming:
     )
 
 
-def prepare(cfg: TransportStageConfig, cache: ResultCache | None = None) -> TransportSetup:
-    """Plans the master waypoints, fixes their timing, and builds both arms' reference."""
+def prepare(
+    cfg: TransportStageConfig, cache: ResultCache | None = None, scheduler: str | None = None
+) -> TransportSetup:
+    """Plans the master waypoints, fixes their timing (trials optimized on the spot run on
+    the Dask cluster at ``scheduler`` if given), and builds both arms' reference."""
     from dualarm_cli.stages.plan import compute_plan
 
     dual = build_dual_arm(cfg.robot)
@@ -201,7 +207,7 @@ def prepare(cfg: TransportStageConfig, cache: ResultCache | None = None) -> Tran
         q_waypoints = compute_plan(
             PlanStageConfig(robot=cfg.robot, planner=cfg.planner), dual
         ).waypoints.q_left
-        timing = master_timing(cfg, q_waypoints, cache)
+        timing = master_timing(cfg, q_waypoints, cache, scheduler=scheduler)
     return setup_for(cfg, dual, timing)
 
 
@@ -237,18 +243,23 @@ def _run_item(setup: TransportSetup, run: TransportRunConfig) -> RunOutcome:
 
 
 def compute_transport(
-    cfg: TransportStageConfig, progress=None, cache: ResultCache | None = None, jobs: int = 1
+    cfg: TransportStageConfig,
+    progress=None,
+    cache: ResultCache | None = None,
+    jobs: int = 1,
+    scheduler: str | None = None,
 ) -> TransportResult:
     """The reference, then every run (no I/O).
 
     ``cache`` serves on-the-spot optimization and every lift done before with the same
     config, run and intervals (:mod:`.cached`); each new lift is stored as it finishes.
     ``jobs``: worker processes for the runs, which share the reference and are
-    independent (each on its own scene), so the result does not depend on it.
+    independent (each on its own scene), or ``scheduler``: the address of a Dask cluster
+    to run them on; the result depends on neither.
     """
     advance = progress or (lambda: None)
     controllers.resolve_controllers(cfg.all_runs)  # a bad plug-in fails before the reference
-    setup = prepare(cfg, cache)
+    setup = prepare(cfg, cache, scheduler)
     plugins = [run for run in cfg.all_runs if not run.is_builtin]
     if plugins:  # probed (torque shape) on the run's own scene before any simulation
         scene = scene_for(cfg, setup.joint_ref["left"].q[0], setup.joint_ref["right"].q[0])
@@ -275,11 +286,11 @@ def compute_transport(
             store_outcome(cache, keys[todo[j]], out)
         advance()
 
-    map_shared(_run_item, setup, [runs[i] for i in todo], jobs, finished)
+    map_shared(_run_item, setup, [runs[i] for i in todo], jobs, finished, scheduler)
     if len(todo) < len(runs):
         log.info("transport: %d of %d lifts read from the cache", len(runs) - len(todo), len(runs))
     over = (
-        lift_over_trials(setup, jobs, cache if use_cache else None)
+        lift_over_trials(setup, jobs, cache if use_cache else None, scheduler)
         if cfg.motion.trial_intervals_csv
         else None
     )
@@ -294,15 +305,20 @@ def run_from_cli(
     quiet: bool,
     cache: bool = True,
     jobs: int | None = None,
+    scheduler: str | None = None,
 ) -> dict:
     """Loads the config, runs the lift, writes ``out`` atomically (``cache=False``: trials
     optimized on the spot are neither reused nor stored). ``jobs``: worker processes for
     the runs, the frames and the figures; default
-    :func:`~dualarm_cli.runtime.pool.default_jobs` (``$DUALARM_SIM_JOBS`` or the cores)."""
+    :func:`~dualarm_cli.runtime.pool.default_jobs` (``$DUALARM_SIM_JOBS`` or the cores).
+    ``scheduler``: a Dask scheduler's address; the lifts run on its workers (the frames
+    and figures still in ``jobs`` local processes)."""
+    if scheduler:
+        check_scheduler(scheduler)
     cfg = load_config(TransportStageConfig, config_path, overrides)
     jobs = default_jobs() if jobs is None else jobs
     with progress_bar("transport: reference and runs", len(cfg.all_runs) + 1, quiet) as advance:
-        res = compute_transport(cfg, advance, ResultCache.from_env(cache), jobs)
+        res = compute_transport(cfg, advance, ResultCache.from_env(cache), jobs, scheduler)
     with open_run(out, "transport", cfg, cfg.seed) as run_dir:
         summary = write_outputs(run_dir, res, jobs)
         failed = [o for o in res.outcomes.values() if o.run.required and not o.completed]

@@ -110,9 +110,13 @@ def _lift(shared: tuple[TransportSetup, Any], item: tuple[str, int, np.ndarray])
 
 
 def lift_over_trials(
-    setup: TransportSetup, jobs: int = 1, cache: ResultCache | None = None
+    setup: TransportSetup,
+    jobs: int = 1,
+    cache: ResultCache | None = None,
+    scheduler: str | None = None,
 ) -> pd.DataFrame:
-    """The proposed run lifted on every trial of ``motion.trial_intervals_csv``.
+    """The proposed run lifted on every trial of ``motion.trial_intervals_csv``, in ``jobs``
+    processes or on the Dask cluster at ``scheduler``.
 
     A trial lifted before with the same config, run and intervals is read from ``cache``
     (its claim rows); each new one is stored as it finishes.
@@ -142,7 +146,7 @@ def lift_over_trials(
         if cache is not None:
             cache.store(keys[todo[j]], batch)
 
-    map_shared(_lift, (setup, run_cfg), [trials[i] for i in todo], jobs, finished)
+    map_shared(_lift, (setup, run_cfg), [trials[i] for i in todo], jobs, finished, scheduler)
     return pd.DataFrame([r for batch in rows for r in batch])
 
 
