@@ -38,16 +38,18 @@ def outcome(kind: str, time_s: float, joint: int | str | None = None) -> str:
 
 def label_stopped(df: pd.DataFrame, columns: Iterable[str], fmt: str = ".4g") -> pd.DataFrame:
     """A copy of ``df`` for reading: in rows whose ``outcome`` is not ``ok``, each of
-    ``columns`` reads ``"stopped: <outcome>; <value> until then"`` instead of the number."""
+    ``columns`` reads ``"<value> (until stop)"`` instead of the number; the row's own
+    ``outcome`` cell says where and why it stopped (once, so the value columns stay as
+    narrow as their numbers)."""
     out = df.copy().astype(object)
     stopped = (df["outcome"] != "ok").to_numpy()
     for col in columns:
         if col not in df:
             continue
         out[col] = [
-            f"stopped: {o}; {v:{fmt}} until then"
+            f"{v:{fmt}} (until stop)"
             if s and isinstance(v, float | np.floating)
             else (f"{v:{fmt}}" if isinstance(v, float | np.floating) else v)
-            for v, o, s in zip(df[col], df["outcome"], stopped, strict=True)
+            for v, s in zip(df[col], stopped, strict=True)
         ]
     return out

@@ -63,4 +63,5 @@ def test_stopped_runs_are_named():
     )
     shown = label_stopped(df, ["e"])
     assert shown["e"][0] == "0.5"
-    assert shown["e"][1] == "stopped: joint limit at t = 1.558 s (joint 2); 1.4 until then"
+    assert shown["e"][1] == "1.4 (until stop)"  # where and why: the row's outcome cell
+    assert shown["outcome"][1] == "joint limit at t = 1.558 s (joint 2)"
