@@ -208,6 +208,35 @@ def implied_budget(readings: pd.DataFrame) -> dict[str, float] | None:
     }
 
 
+#: What each part of a reading's name means (a name joins parts with "+", "@" a budget).
+READING_PARTS = {
+    "printed": "eq (12) as printed, x − f/f′, at steps 2, 4, 6, 8 (the default)",
+    "minimize": "Newton minimization step x − f′/f″",
+    "minimize_log": "the same step on log-intervals",
+    "mu_plus_lambda": "Step 9: best of parents ∪ offspring",
+    "value": "eq (13)'s max{x} read as the largest value",
+    "value_no_newton": "the value reading, no Newton iterations",
+    "early_stop": "Newton stops at the first step that does not improve",
+    "offspring_only": "Step 2 on the crossover/mutation offspring only",
+    "best_half": "Step 2 on the better half of the population",
+    "steps_6_8": "Step 2 at steps 6 and 8 only",
+    "9k": "@9k: a budget of 9 000 fitness evaluations",
+    "esga": "ESGA: no individual optimization (the reference)",
+}
+
+
+def reading_key(names: list[str]) -> list[str]:
+    """One line per part of the reading names ``names`` (``a+b@9k``): what it means; a
+    part without an entry in :data:`READING_PARTS` is listed as it is."""
+    parts = dict.fromkeys(
+        part for name in names for part in name.replace("@", "+").split("+") if part
+    )
+    return [
+        READING_PARTS[p] if p == "9k" else f"{p}: {READING_PARTS.get(p, 'see readings.yaml')}"
+        for p in parts
+    ]
+
+
 def figure_readings(readings: pd.DataFrame):
     """Median best fitness (eq 9) per reading and scheme, with its trials' range as a bar;
     the paper's medians (Table 2; scheme 1 is Table 1's improved median) as dashed lines
@@ -220,7 +249,8 @@ def figure_readings(readings: pd.DataFrame):
     names = list(dict.fromkeys(readings["reading"]))
     schemes = sorted(readings["scheme"].unique())
     colors = dict(zip(schemes, ("tab:blue", "tab:orange", "tab:green"), strict=False))
-    fig, ax = plt.subplots(figsize=(max(6.0, 0.75 * len(names) + 2), 4.6))
+    key = reading_key(names)
+    fig, ax = plt.subplots(figsize=(max(6.0, 0.75 * len(names) + 2), 4.6 + 0.1 * len(key)))
     width = 0.7 / max(len(schemes), 1)
     for k, s in enumerate(schemes):
         ref = _paper_row(int(s))
@@ -237,7 +267,11 @@ def figure_readings(readings: pd.DataFrame):
     ax.set(ylabel="best fitness (eq 9): median, range of trials", title="Readings of §3.2–3.3")
     ax.grid(alpha=0.3, axis="y")
     ax.legend(fontsize=7, ncol=2)
-    fig.tight_layout()
+    # the key of the names' parts, in two columns under the axes
+    half = (len(key) + 1) // 2
+    for col, lines in enumerate((key[:half], key[half:])):
+        fig.text(0.02 + 0.5 * col, 0.01, "\n".join(lines), fontsize=7, va="bottom", ha="left")
+    fig.tight_layout(rect=(0, 0.02 + 0.024 * half, 1, 1))
     return fig
 
 

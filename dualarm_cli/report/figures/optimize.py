@@ -62,6 +62,39 @@ def figure_fitness(history, title: str, paper_rows: dict | None = None):
     return fig
 
 
+#: Curves closer than this fraction of the panel's range are one line on the page.
+COINCIDENT_FRACTION = 2e-3
+#: Line styles of joints whose curves coincide, in turn: each later one thinner and
+#: broken, so the earlier ones show through its gaps.
+COINCIDENT_STYLES = (
+    {"lw": 3.0},
+    {"lw": 1.8, "ls": (0, (5, 4))},
+    {"lw": 1.2, "ls": (0, (1, 2.5))},
+    {"lw": 1.0, "ls": (0, (7, 2, 1, 2))},
+)
+
+
+def joint_styles(x: np.ndarray) -> list[tuple[str, dict]]:
+    """A legend label and line style per joint of ``x`` (T, 7): a joint whose curve is
+    another's to within :data:`COINCIDENT_FRACTION` of the plotted range (the same line at
+    the figure's resolution) is named with it (``q7 = q1``) and drawn thinner and broken
+    over it, so every joint stays visible."""
+    tol = COINCIDENT_FRACTION * max(float(np.ptp(x)), 1e-12)
+    first: list[int] = []  # per joint, the first joint of its group of coinciding curves
+    for j in range(x.shape[1]):
+        same = next((i for i in range(j) if np.max(np.abs(x[:, j] - x[:, i])) <= tol), None)
+        first.append(j if same is None else first[same])
+    out = []
+    for j, head in enumerate(first):
+        if first.count(head) == 1:
+            out.append((f"q{j + 1}", {"lw": 1.2}))
+            continue
+        rank = first[:j].count(head)
+        label = f"q{j + 1}" if rank == 0 else f"q{j + 1} = q{head + 1}"
+        out.append((label, dict(COINCIDENT_STYLES[min(rank, len(COINCIDENT_STYLES) - 1)])))
+    return out
+
+
 def figure_7(
     t: np.ndarray,
     left: tuple[np.ndarray, ...],
@@ -92,14 +125,14 @@ def figure_7(
             continue
         fig, axes = plt.subplots(1, 2, figsize=(10, 3.6), sharey=limit is not None)
         for ax, arm, data in ((axes[0], "left (master)", left), (axes[1], "right (slave)", right)):
-            for j in range(data[k].shape[1]):
-                ax.plot(t, data[k][:, j], label=f"q{j + 1}", lw=1.2)
+            for j, (label, style) in enumerate(joint_styles(data[k])):
+                ax.plot(t, data[k][:, j], label=label, **style)
             if limit is not None:
                 for sign in (1, -1):
                     ax.axhline(sign * limit, color="k", ls="--", lw=0.8)
             ax.set(title=f"{arm}", xlabel="t [s]", ylabel=ylabel)
             ax.grid(alpha=0.3)
-        axes[1].legend(fontsize=7, ncol=2)
+            ax.legend(fontsize=7, ncol=2)  # per arm: which of its joints coincide
         fig.suptitle(
             f"Figure 7({letter}): {ylabel.split(' [')[0]} along the best trajectory"
             + (" (dashed: master limit)" if limit is not None else "")

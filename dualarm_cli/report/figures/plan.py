@@ -11,6 +11,11 @@ import numpy as np
 #: Half-width [m] of the 3-D view's x and y axes around the paths: the paths are straight to
 #: about 1e-12 m, so autoscaling would zoom into round-off and print an offset.
 VIEW_HALF_WIDTH_M = 0.1
+#: A deviation below this many machine epsilons of the coordinates' size is round-off:
+#: the straightness panel then says so instead of plotting the round-off's jitter.
+ROUND_OFF_ULPS = 1000.0
+#: Smallest unit of the straightness panel: below a micrometre nothing is to be seen.
+FLOOR_UNIT = ("µm", 1e6)
 
 
 def _deviation(p: np.ndarray) -> np.ndarray:
@@ -39,11 +44,26 @@ def figure_7d(dual, res):
     p_right = np.array([dual.right.fk(q)[:3, 3] for q in res.waypoints.q_right])
     fig = plt.figure(figsize=(11, 5))
     ax = fig.add_subplot(1, 2, 1, projection="3d")
-    ax.plot(*res.poses_left[:, :3, 3].T, "k--", lw=1, label="master, desired (eq 30)")
-    ax.plot(*p_left.T, "o-", ms=2, label="left (master) flange")
-    ax.plot(*p_right.T, "s-", ms=2, label="right (slave) flange")
-    for i in (0, len(p_left) - 1):
-        ax.plot(*np.stack([p_left[i], p_right[i]]).T, color="0.5", lw=3, alpha=0.6)
+    ax.computed_zorder = False  # the desired path is drawn over the flange it coincides with
+    ax.plot(*p_left.T, "o-", ms=3, lw=2.5, alpha=0.45, label="left (master) flange", zorder=1)
+    ax.plot(*p_right.T, "s-", ms=3, lw=2.5, alpha=0.45, label="right (slave) flange", zorder=1)
+    for k, i in enumerate((0, len(p_left) - 1)):
+        ax.plot(
+            *np.stack([p_left[i], p_right[i]]).T,
+            color="0.5",
+            lw=3,
+            alpha=0.6,
+            label="flange to flange through the box, at start and end" if k == 0 else None,
+            zorder=1,
+        )
+    ax.plot(
+        *res.poses_left[:, :3, 3].T,
+        color="k",
+        ls=(0, (4, 3)),
+        lw=1.3,
+        label="master, desired (eq 30), over its flange",
+        zorder=3,
+    )
     both = np.vstack([p_left, p_right])
     centre = 0.5 * (both.min(axis=0) + both.max(axis=0))
     half = max(VIEW_HALF_WIDTH_M, 0.5 * float(np.ptp(both[:, :2], axis=0).max()) + 0.02)
@@ -53,12 +73,32 @@ def figure_7d(dual, res):
     ax.legend(loc="upper left", fontsize=8)
     ax2 = fig.add_subplot(1, 2, 2)
     devs = [_deviation(p) for p in (p_left, p_right)]
-    unit, scale = _unit(max(float(d.max()) for d in devs))
+    largest = max(float(d.max()) for d in devs)
+    ulps = largest / (np.finfo(float).eps * float(np.abs(both).max()))
+    round_off = ulps < ROUND_OFF_ULPS
+    # round-off is shown at a micrometre scale (flat at zero) and named, not magnified
+    unit, scale = _unit(largest)
+    if scale > FLOOR_UNIT[1]:
+        unit, scale = FLOOR_UNIT
     for p, dev, label, marker in (
         (p_left, devs[0], "left (master)", "o-"),
         (p_right, devs[1], "right (slave)", "s-"),
     ):
         ax2.plot(p[:, 2] - p[0, 2], dev * scale, marker, ms=2, label=label)
+    if round_off:
+        ax2.set_ylim(-0.05, 1.0)
+        shown, k = _unit(largest)[0], _unit(largest)[1]
+        ax2.text(
+            0.5,
+            0.55,
+            f"both paths straight to {largest * k:.2g} {shown}: floating-point round-off\n"
+            f"({ulps:.0f} machine epsilons of the coordinates), not a deviation",
+            transform=ax2.transAxes,
+            ha="center",
+            va="center",
+            fontsize=9,
+            bbox={"facecolor": "white", "edgecolor": "0.7"},
+        )
     ax2.set(
         xlabel="rise of the flange [m]",
         ylabel=f"distance from the straight line [{unit}]",
