@@ -27,3 +27,25 @@ def test_every_part_of_the_readings_names_has_a_key_line():
     assert any(line.startswith("mu_plus_lambda: ") for line in key)
     assert READING_PARTS["9k"] in key
     assert reading_key(["mystery"]) == ["mystery: see readings.yaml"]
+
+
+def test_figure_7d_names_round_off_and_labels_every_line():
+    from dualarm_cli.config.plan import PlanStageConfig
+    from dualarm_cli.report.figures.plan import figure_7d
+    from dualarm_cli.robot.dual import build_dual_arm
+    from dualarm_cli.stages.plan import compute_plan
+
+    cfg = PlanStageConfig()
+    dual = build_dual_arm(cfg.robot.to_spec())
+    fig = figure_7d(dual, compute_plan(cfg, dual))
+    paths, straightness = fig.axes[0], fig.axes[1]
+    labels = [line.get_label() for line in paths.get_lines()]
+    assert "flange to flange through the box, at start and end" in labels
+    desired = next(ln for ln in paths.get_lines() if ln.get_label().startswith("master, desired"))
+    assert desired.get_zorder() > max(
+        ln.get_zorder() for ln in paths.get_lines() if ln is not desired
+    )
+    assert not paths.computed_zorder  # else mplot3d re-sorts by depth and hides it again
+    texts = [t.get_text() for t in straightness.texts]
+    assert any("floating-point round-off" in t for t in texts), texts
+    assert "[µm]" in straightness.get_ylabel() and straightness.get_ylim()[1] == 1.0
