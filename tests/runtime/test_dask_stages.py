@@ -4,13 +4,12 @@ A ``dask scheduler`` and a ``dask worker`` are started here as subprocesses on
 127.0.0.1 (the worker with this checkout on its ``PYTHONPATH``, so it imports the same
 code), and each stage's tables are compared with a ``--jobs 1`` run: the control
 stage's nominal runs and robustness cases, and the transport stage's lifts, are then
-computed on the worker, whose task log shows it.
+computed on the worker, as the scheduler's task counts show.
 """
 
 from __future__ import annotations
 
 import os
-import shutil
 import subprocess
 import sys
 import time
@@ -109,6 +108,20 @@ def dask_cluster(tmp_path: Path) -> Iterator[tuple[str, Path]]:
                 proc.kill()
 
 
+def _tasks_run_on(address: str) -> dict[str, int]:
+    """Tasks the scheduler has seen, by prefix (the function's name): how many."""
+    from dask.distributed import Client
+
+    def count(dask_scheduler) -> dict[str, int]:
+        return {
+            name: sum(prefix.state_counts.values())
+            for name, prefix in dask_scheduler.task_prefixes.items()
+        }
+
+    with Client(address, timeout=STARTUP_S) as client:
+        return client.run_on_scheduler(count)
+
+
 def _run(stage: str, out: Path, *extra: str) -> None:
     res = runner.invoke(
         app,
@@ -135,10 +148,12 @@ def _same_tables(a: Path, b: Path, names: list[str]) -> None:
 
 @pytest.mark.slow
 def test_control_and_transport_on_a_dask_cluster_equal_one_process(tmp_path, draft_figures):
-    with dask_cluster(tmp_path) as (address, worker_log):
+    with dask_cluster(tmp_path) as (address, _):
         _run("control", tmp_path / "dask_control", *CONTROL, "--scheduler", address)
         _run("transport", tmp_path / "dask_transport", *TRANSPORT, "--scheduler", address)
-        shutil.copy(worker_log, tmp_path / "worker_seen.log")
+        ran = _tasks_run_on(address)
+    # every control item and every lift went through the scheduler to the worker
+    assert ran.get("call_with", 0) >= 2, ran  # dask drops the leading underscore
     _run("control", tmp_path / "local_control", *CONTROL, "--jobs", "1")
     _run("transport", tmp_path / "local_transport", *TRANSPORT, "--jobs", "1")
     _same_tables(
