@@ -55,4 +55,16 @@ robustness:
   noise:
     q_std_rad: 0.0005
     dq_std_rad_s: 0.02
+  mismatch:                # the plant differs from the controllers' model (docs/control.md)
+    enabled: true
+    runs: [blf, blf_fair_pid, pd, computed_torque]
+    cases:
+      - {name: links_plus_10pct, link_mass_scale: 1.1}   # link masses and inertias x 1.1
+      - {name: links_minus_10pct, link_mass_scale: 0.9}
+      - {name: joint_friction,                            # Coulomb and viscous, plant only
+         coulomb_friction_nm: [2.0, 2.0, 1.0, 1.0, 0.5, 0.2, 0.2],
+         viscous_damping_nms_rad: [2.0, 2.0, 1.0, 1.0, 0.5, 0.2, 0.2]}
+      - {name: delay_1_step, delay_steps: 1}              # 1 kHz, torque one step late
+      - {name: torque_sensor,     # skipped here (no controller reads torques): transport's
+         torque_bias_nm: [0.5, 0.5, 0.3, 0.3, 0.2, 0.1, 0.1], torque_noise_std_nm: 0.5}
 seed: 0

@@ -18,11 +18,15 @@ ci:                       # the same pipeline, smaller: a few minutes; CI compar
     - "sweep.axes.optimizer.scheme=[1]"
     - "experiment.trials=2"
     - "optimizer.generations=20"
-  control: ["simulation.duration_s=7", "robustness.disturbance.step_time_s=3"]
+  control:                # the plant-mismatch cases for two runs only (a few seconds)
+    - "simulation.duration_s=7"
+    - "robustness.disturbance.step_time_s=3"
+    - "robustness.mismatch.runs=[blf, blf_fair_pid]"
   transport:
     - "motion.hold_after_s=1"
     - "render.animation=false"
     - "render.strip_frames=3"
+    - "mismatch.enabled=false"   # the lift on a mismatched plant: full profile only
     # frozen input: the reference's best GA intervals, not this run's (a GA trial forks on
     # any last bit of another machine; the simulations then compare tightly)
     - "motion.intervals_csv={reference}/optimize/table2/best_intervals.csv"

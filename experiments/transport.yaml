@@ -51,12 +51,27 @@ runs:                                   # box_model: none | half_at_grasp | half
      required: false, label: "proposed at PD's linear gains, box unknown"}
   - {name: blf_fair_box_estimated, controller: blf, gains: fair, box_model: estimated,
      required: false, label: "proposed at PD's linear gains, box weighed"}
+  - {name: blf_fair_pid, controller: blf, gains: fair, blf_terms: adaptive_only,
+     box_model: half_at_grasp, required: false,
+     label: "PID: the PD's gains + the law's leaky integral, half box"}
   - {name: pd_box_unknown, controller: pd, box_model: none, required: false,
      label: "PD, box unknown"}
   - {name: computed_torque, controller: computed_torque, box_model: half_at_grasp,
      required: false, label: "computed torque, half box"}
 proposed_run: blf                       # Figure 10 (a)-(f)
 baseline_run: pd                        # figure_10_pd
+mismatch:                               # the plant differs from every controller's model
+  enabled: true                         # (docs/transport.md §9); the estimate under each
+  runs: [blf, blf_fair_pid, pd, computed_torque, blf_fair_box_estimated]
+  cases:
+    - {name: links_plus_10pct, link_mass_scale: 1.1}     # link masses and inertias x 1.1
+    - {name: links_minus_10pct, link_mass_scale: 0.9}
+    - {name: joint_friction,                              # Coulomb and viscous, plant only
+       coulomb_friction_nm: [2.0, 2.0, 1.0, 1.0, 0.5, 0.2, 0.2],
+       viscous_damping_nms_rad: [2.0, 2.0, 1.0, 1.0, 0.5, 0.2, 0.2]}
+    - {name: delay_1_step, delay_steps: 1}                # 1 kHz, torque one step late
+    - {name: torque_sensor,                               # what the weighing reads
+       torque_bias_nm: [0.5, 0.5, 0.3, 0.3, 0.2, 0.1, 0.1], torque_noise_std_nm: 0.5}
 render:                                 # Figure 9 and transport.gif (MUJOCO_GL=egl)
   enabled: true
   strip_frames: 6

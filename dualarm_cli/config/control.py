@@ -23,6 +23,7 @@ from dualarm_cli.config.common import (
     check_proposed,
     check_runs,
 )
+from dualarm_cli.config.mismatch import MismatchConfig
 from dualarm_cli.config.robot import RobotConfig
 
 if TYPE_CHECKING:  # the library is imported when a config is converted, not when loaded
@@ -279,6 +280,7 @@ class RobustnessConfig(StrictModel):
     disturbance: DisturbanceConfig = DisturbanceConfig()
     payload: PayloadConfig = PayloadConfig()
     noise: NoiseConfig = NoiseConfig()
+    mismatch: MismatchConfig = MismatchConfig()
     include_extra_runs: bool = Field(
         True, description="Run the cases for every run of extra_runs too."
     )
@@ -392,6 +394,7 @@ class ControlStageConfig(StrictModel):
                 "robustness.runs",
                 "runs",
             )
+        self.robustness.mismatch.check_runs(names, "robustness.mismatch")
         self._check_bounds_contain_reference()
         return self
 

@@ -26,6 +26,7 @@ from dualarm_cli.config.common import (
     check_runs,
 )
 from dualarm_cli.config.control import BoundsConfig, ControllersConfig
+from dualarm_cli.config.mismatch import MismatchConfig
 from dualarm_cli.config.optimize import OptimizerConfig, TrajectoryConfig
 from dualarm_cli.config.plan import PlannerConfig
 from dualarm_cli.config.robot import RobotConfig
@@ -295,6 +296,14 @@ def _default_runs() -> list[TransportRunConfig]:
             label="proposed at PD's linear gains, box weighed",
         ),
         TransportRunConfig(
+            name="blf_fair_pid",
+            controller="blf",
+            gains="fair",
+            blf_terms="adaptive_only",
+            required=False,
+            label="PID: the PD's gains + the law's leaky integral, half box",
+        ),
+        TransportRunConfig(
             name="pd_box_unknown",
             controller="pd",
             box_model="none",
@@ -332,7 +341,15 @@ class TransportStageConfig(StrictModel):
     proposed_run: RunName = Field("blf", description="Figure 10 (a)–(f); must be a blf run.")
     baseline_run: RunName | None = Field("pd", description="Figure 10 (a)–(f) of the baseline.")
     render: RenderConfig = RenderConfig()
-    seed: int = Field(0, ge=0, le=2**63 - 1, description="Seed of an on-the-spot optimization.")
+    mismatch: MismatchConfig = MismatchConfig(
+        runs=["blf", "blf_fair_pid", "pd", "computed_torque", "blf_fair_box_estimated"]
+    )
+    seed: int = Field(
+        0,
+        ge=0,
+        le=2**63 - 1,
+        description="Seed of an on-the-spot optimization and of the torque sensor's noise.",
+    )
 
     @property
     def all_runs(self) -> list[TransportRunConfig]:
@@ -347,6 +364,7 @@ class TransportStageConfig(StrictModel):
             "render.run": self.render.run,
         }
         check_proposed(check_runs(self.all_runs, refs), self.proposed_run)
+        self.mismatch.check_runs([r.name for r in self.all_runs], "mismatch")
         check_fair_gains(self.all_runs, self.controllers.pd.tuning)
         ramp_end = self.box.load_ramp_start_s + self.box.load_ramp_s
         if ramp_end > self.motion.hold_before_s + 1e-12:

@@ -99,9 +99,18 @@ class LoadEstimator:
         arms: The bare Pinocchio arms of the slot, in joint order (7 joints each).
         kp: Stiffness of the inner loop's linear part [N·m/rad] (dof,), for ``K_zz``.
         timing: The windows.
+        torque_error: What the joint-torque sensor adds to the torque it reads [N·m]
+            (n, dof) on the control grid (bias and noise); ``None``: a perfect sensor.
     """
 
-    def __init__(self, inner, arms: Sequence[Arm], kp: np.ndarray, timing: EstimatorTiming) -> None:
+    def __init__(
+        self,
+        inner,
+        arms: Sequence[Arm],
+        kp: np.ndarray,
+        timing: EstimatorTiming,
+        torque_error: np.ndarray | None = None,
+    ) -> None:
         if len(kp) != NQ * len(arms):
             raise ModelError(f"kp has {len(kp)} joints, the arms have {NQ * len(arms)}")
         t = timing
@@ -109,6 +118,7 @@ class LoadEstimator:
             raise ModelError("the weighing window must start after the lift-off ramp")
         self.inner, self.arms, self.timing = inner, list(arms), timing
         self.kp = np.asarray(kp, float)
+        self.torque_error = torque_error
         self.name = getattr(inner, "name", "")
         self.uses_barrier = getattr(inner, "uses_barrier", False)
         self.estimate: LoadEstimate | None = None
@@ -158,6 +168,22 @@ class LoadEstimator:
         self.loaded: list[Arm] = []
         self._q_d, self._switched = reference.q, False
 
+    def reference_shift(self, n: int) -> tuple[np.ndarray, np.ndarray]:
+        """The weighing motion the inner controller tracked on top of the reference.
+
+        Returns:
+            ``(δθ(t_k), δθ̇(t_k))`` for the first ``n`` control steps [rad], [rad/s],
+            (n, dof) each: the lift-off offset, faded out by the hand-over, zero after it.
+            The run's errors are taken against ``θd + δθ``, so the lift-off is motion, not
+            error.
+        """
+        k = np.arange(n)
+        keep = np.where(k < self.k_end, 1.0 - self.fed[:n], 0.0)
+        return (
+            (keep * self.rise[:n])[:, None] * self.dq_offset,
+            (keep * self.rate[:n])[:, None] * self.dq_offset,
+        )
+
     def torque(self, k: int, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         if k >= self.k_end:
             tau = self.inner.torque(k, q, dq)
@@ -170,7 +196,7 @@ class LoadEstimator:
             self.force -= (self.dt * self.ki) * matvec(self.jz, q_s - self._q_d[k])
         tau += keep * matvec(self.jz.T, self.force)
         if self.k_measure <= k < self.k_estimate:
-            self.sum_tau += tau
+            self.sum_tau += tau if self.torque_error is None else tau + self.torque_error[k]
             self.sum_q += q
             self.count += 1
         elif k >= self.k_estimate:

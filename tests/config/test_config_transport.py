@@ -165,6 +165,7 @@ def test_override_changes_the_config():
             "runs=[{name: a, controller: blf}]",
             "proposed_run=a",
             "baseline_run=null",
+            "mismatch.enabled=false",  # its runs name the experiment's runs
         ],
     )
     assert cfg.motion.intervals_csv is None and cfg.planner.slave_method == "differential"

@@ -41,6 +41,7 @@ from dualarm_cli.sim import (
     set_armature,
     simulate,
 )
+from dualarm_cli.sim.plant_mismatch import DelayedController, perturb_plant
 from dualarm_cli.stages import controllers
 from dualarm_cli.stages.control.outputs import write_outputs
 from dualarm_cli.stages.control.types import Case, ControlResult, ControlSetup, RunOutcome
@@ -130,9 +131,15 @@ def run_case(setup: ControlSetup, run: RunConfig, case: Case) -> RunOutcome:
     if cfg.simulation.armature_kgm2 is not None:
         set_armature(model, slot, cfg.simulation.armature_kgm2)
     dq0 = ref.dq[0] if cfg.simulation.initial_state == "on_reference" else np.zeros(NQ)
+    ctrl = build_controller(setup, run)
+    if case.mismatch:  # the plant changes, the controller keeps the nominal model
+        mismatch = mismatch_cases(cfg)[case.mismatch]
+        perturb_plant(model, [slot], mismatch)
+        if mismatch.delay_steps:
+            ctrl = DelayedController(ctrl, mismatch.delay_steps)
     task = SlotTask(
         slot,
-        build_controller(setup, run),
+        ctrl,
         ref,
         setup.bounds,
         disturbance=setup.disturbance if case.disturbance else None,
@@ -162,6 +169,30 @@ def robustness_cases(cfg: ControlStageConfig) -> list[Case]:
     return cases
 
 
+def mismatch_cases(cfg: ControlStageConfig) -> dict:
+    """The plant-mismatch cases this stage runs, by name: all but those that change only
+    the torque sensor (no controller here reads torques; the lift's weighing does)."""
+    mm = cfg.robustness.mismatch
+    cases = [c.to_mismatch() for c in mm.cases] if mm.enabled else []
+    return {
+        m.name: m
+        for m in cases
+        if m.link_mass_scale != 1.0 or any(m.coulomb_nm) or any(m.viscous_nms_rad) or m.delay_steps
+    }
+
+
+def mismatch_items(cfg: ControlStageConfig) -> list[tuple[RunConfig, Case]]:
+    """(run, case) of every plant-mismatch case for ``robustness.mismatch.runs``."""
+    if not cfg.robustness.enabled:
+        return []
+    by_name = {r.name: r for r in cfg.all_runs}
+    return [
+        (by_name[name], Case(f"plant_{case}", mismatch=case))
+        for case in mismatch_cases(cfg)
+        for name in cfg.robustness.mismatch.runs
+    ]
+
+
 #: Config fields that choose or label runs but do not change any one simulation.
 NOT_IN_KEY = {"runs", "extra_runs", "baseline_run", "proposed_run", "model_based_run"}
 #: The module whose imports within the package are the code a simulation runs (cache key).
@@ -173,6 +204,7 @@ def run_key(cfg: ControlStageConfig, run: RunConfig, case: Case) -> CacheKey:
     config = cfg.model_dump(mode="json", exclude=NOT_IN_KEY)
     rb = config["robustness"]
     del rb["runs"], rb["enabled"], rb["include_extra_runs"], rb["payload"]["masses_kg"]
+    del rb["mismatch"]["runs"], rb["mismatch"]["enabled"]
     task = {
         "config": config,
         "run": run.model_dump(mode="json", exclude={"label", "required"}),
@@ -277,6 +309,7 @@ def compute_control(
         items += [
             (by_name[name], case) for case in robustness_cases(cfg) for name in cfg.robustness_runs
         ]
+        items += mismatch_items(cfg)
     outs = run_cases(setup, items, cache, jobs, progress)
     nominal = {run.name: o for run, o in zip(cfg.all_runs, outs, strict=False)}
     return ControlResult(setup, nominal, outs[len(cfg.all_runs) :])
@@ -284,7 +317,7 @@ def compute_control(
 
 def n_runs(cfg: ControlStageConfig) -> int:
     extra = len(robustness_cases(cfg)) * len(cfg.robustness_runs) if cfg.robustness.enabled else 0
-    return len(cfg.all_runs) + extra
+    return len(cfg.all_runs) + extra + len(mismatch_items(cfg))
 
 
 def run_from_cli(

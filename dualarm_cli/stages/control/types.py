@@ -20,12 +20,14 @@ from dualarm_cli.sim.runner import SimSettings, SlotLog
 
 
 class Case(NamedTuple):
-    """One plant condition: ``nominal`` or a robustness case."""
+    """One plant condition: ``nominal`` or a robustness case (``mismatch``: the name of a
+    ``robustness.mismatch`` case, the plant differing from the controllers' model)."""
 
     name: str
     payload_kg: float = 0.0
     disturbance: bool = False
     noise: bool = False
+    mismatch: str = ""
 
 
 class RunOutcome(NamedTuple):

@@ -22,7 +22,7 @@ from dualarm_cli.stages import controllers
 from dualarm_cli.stages.transport.types import RunOutcome
 
 #: Config fields that choose, label or draw runs, or name the intervals' files.
-NOT_IN_KEY = {"runs", "extra_runs", "proposed_run", "baseline_run", "render", "seed"}
+NOT_IN_KEY = {"runs", "extra_runs", "proposed_run", "baseline_run", "render", "seed", "mismatch"}
 #: The module whose imports within the package are the code a lift runs.
 SIMULATE_MODULE = "dualarm_cli.stages.transport.simulate"
 
@@ -31,6 +31,7 @@ def run_keys(
     cfg: TransportStageConfig,
     lifts: list[tuple[np.ndarray, TransportRunConfig]],
     stage: str,
+    extra: dict[str, Any] | None = None,
 ) -> list[CacheKey]:
     """Keys of lifts, each ``(master's intervals [s] (n,), run)``, of one config.
 
@@ -50,6 +51,7 @@ def run_keys(
             "run": run.model_dump(mode="json", exclude={"label", "required"}),
             "intervals_s": [float(h) for h in np.asarray(intervals_s, float)],
             "model_file": model,
+            **(extra or {}),
         }
         sources = (SIMULATE_MODULE, *controllers.controller_modules([run]))
         keys.append(make_key(stage, task, None, sources))

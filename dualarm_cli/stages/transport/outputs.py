@@ -21,6 +21,7 @@ from dualarm_cli.report.figures.drawing import FigureTask, draw_figure
 from dualarm_cli.runtime import files
 from dualarm_cli.runtime.pool import result, shared_pool
 from dualarm_cli.stages.transport import tables
+from dualarm_cli.stages.transport.mismatch import summarize as summarize_mismatch
 from dualarm_cli.stages.transport.simulate import scene_for
 from dualarm_cli.stages.transport.trials import summarize as summarize_trials
 from dualarm_cli.stages.transport.types import TransportResult
@@ -187,6 +188,9 @@ def write_outputs(run_dir, res: TransportResult, jobs: int = 1) -> dict:
         if res.over_trials is not None:
             run_dir.write_table("over_trials", res.over_trials, floatfmt=".4g")
             summary["over_trials"] = summarize_trials(res.over_trials)
+        if res.mismatch is not None:
+            run_dir.write_table("mismatch", res.mismatch, floatfmt=".4g")
+            summary["plant_mismatch"] = summarize_mismatch(res.mismatch)
         run_dir.write_json("summary.json", summary)
         for future in drawn:
             result(future)

@@ -37,6 +37,7 @@ from dualarm_cli.sim import SimSettings
 from dualarm_cli.stages import controllers
 from dualarm_cli.stages.master_csv import check_master_csv
 from dualarm_cli.stages.transport.cached import load_outcome, run_keys, store_outcome
+from dualarm_cli.stages.transport.mismatch import lift_mismatched
 from dualarm_cli.stages.transport.outputs import write_outputs
 from dualarm_cli.stages.transport.simulate import build_tasks, run_transport, scene_for
 from dualarm_cli.stages.transport.trials import lift_over_trials
@@ -283,8 +284,11 @@ def compute_transport(
         if cfg.motion.trial_intervals_csv
         else None
     )
+    mismatch = (
+        lift_mismatched(setup, jobs, cache if use_cache else None) if cfg.mismatch.enabled else None
+    )
     outcomes = {run.name: out for run, out in zip(runs, outs, strict=True)}
-    return TransportResult(setup, outcomes, over)
+    return TransportResult(setup, outcomes, over, mismatch)
 
 
 def run_from_cli(

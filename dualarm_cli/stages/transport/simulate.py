@@ -22,6 +22,12 @@ from dualarm_cli.robot.model import NQ
 from dualarm_cli.sim import BlowUpError, SlotTask, arm_slot, simulate
 from dualarm_cli.sim.box_trace import StateRecorder, replay
 from dualarm_cli.sim.dual_scene import SIDES
+from dualarm_cli.sim.plant_mismatch import (
+    DelayedController,
+    PlantMismatch,
+    perturb_plant,
+    torque_sensor_error,
+)
 from dualarm_cli.sim.transport_scene import (
     GraspSettings,
     SolverSettings,
@@ -64,11 +70,16 @@ def build_controller(
     side: str,
     reference: JointReference,
     bounds: ErrorBounds,
+    mismatch: PlantMismatch | None = None,
 ) -> tuple[JointController, dict[str, PDGains]]:
     """The controller of one run for one arm (``side``) or both stacked (``side='both'``).
 
     PD is tuned per arm on that arm's model with its box share; the box share is faded in
     (:class:`LoadRamp`) for every controller whose run compensates gravity with a box model.
+
+    ``mismatch``: the plant differs from the model (:mod:`dualarm_cli.sim.plant_mismatch`):
+    the weighing reads a biased, noisy torque sensor (noise from ``cfg.seed``), and the
+    torque reaches the plant ``delay_steps`` late.
 
     Returns:
         ``(controller, PD gains per side)``.
@@ -97,9 +108,16 @@ def build_controller(
     box = cfg.box
     if run.box_model == "estimated":
         arms = [models.bare[s] for s in sides]
-        ctrl = LoadEstimator(ctrl, arms, context.pd_gains.kp, box.estimate.to_timing())
+        error = None
+        if mismatch is not None:
+            rng = np.random.default_rng(cfg.seed)
+            error = torque_sensor_error(rng, len(reference.t), NQ * len(sides), mismatch)
+        timing = box.estimate.to_timing()
+        ctrl = LoadEstimator(ctrl, arms, context.pd_gains.kp, timing, error)
     elif run.gravity_compensation and run.box_model != "none":
         ctrl = LoadRamp(ctrl, loaded, bare, box.load_ramp_start_s, box.load_ramp_s)
+    if mismatch is not None and mismatch.delay_steps:
+        ctrl = DelayedController(ctrl, mismatch.delay_steps)
     return ctrl, gains
 
 
@@ -113,21 +131,34 @@ def _stack_bounds(bounds: list[ErrorBounds]) -> ErrorBounds:
     return ErrorBounds(*(np.hstack([getattr(b, f) for b in bounds]) for f in ErrorBounds._fields))
 
 
-def build_tasks(setup: TransportSetup, run: TransportRunConfig, scene: TransportScene):
-    """The runner's tasks of one run (one 14-joint slot or one per arm) and PD's gains."""
+def build_tasks(
+    setup: TransportSetup,
+    run: TransportRunConfig,
+    scene: TransportScene,
+    mismatch: PlantMismatch | None = None,
+):
+    """The runner's tasks of one run (one 14-joint slot or one per arm) and PD's gains.
+
+    ``mismatch``: the scene's plant is changed in place (link inertias, friction), the
+    controllers keep the nominal model.
+    """
     models = _models(setup, scene, run.box_model)
     if setup.cfg.simulation.stacked_arms:
         ref = _stack([setup.joint_ref[s] for s in SIDES])
         bounds = _stack_bounds([setup.bounds[s] for s in SIDES])
-        ctrl, gains = build_controller(setup, run, models, "both", ref, bounds)
+        ctrl, gains = build_controller(setup, run, models, "both", ref, bounds, mismatch)
         task = SlotTask(both_arms_slot(scene.model), ctrl, ref, bounds, name=run.name)
+        if mismatch is not None:
+            perturb_plant(scene.model, [task.slot], mismatch)
         return [task], gains
     tasks, gains = [], {}
     for side in SIDES:
         ref, bounds = setup.joint_ref[side], setup.bounds[side]
-        ctrl, g = build_controller(setup, run, models, side, ref, bounds)
+        ctrl, g = build_controller(setup, run, models, side, ref, bounds, mismatch)
         gains.update(g)
         slot = arm_slot(scene.model, f"{side}_")
+        if mismatch is not None:
+            perturb_plant(scene.model, [slot], mismatch)
         tasks.append(SlotTask(slot, ctrl, ref, bounds, name=f"{run.name}/{side}"))
     return tasks, gains
 
@@ -168,11 +199,14 @@ def scene_for(cfg: TransportStageConfig, q_left: np.ndarray, q_right: np.ndarray
     )
 
 
-def run_transport(setup: TransportSetup, run: TransportRunConfig) -> RunOutcome:
-    """Simulates one run of the lift; a blow-up is returned as a failed outcome."""
+def run_transport(
+    setup: TransportSetup, run: TransportRunConfig, mismatch: PlantMismatch | None = None
+) -> RunOutcome:
+    """Simulates one run of the lift (on a plant that differs from the model by
+    ``mismatch``, if given); a blow-up is returned as a failed outcome."""
     cfg = setup.cfg
     scene = scene_for(cfg, setup.joint_ref["left"].q[0], setup.joint_ref["right"].q[0])
-    tasks, gains = build_tasks(setup, run, scene)
+    tasks, gains = build_tasks(setup, run, scene, mismatch)
     recorder = StateRecorder(scene.model, setup.settings.n_steps, cfg.simulation.record_every)
     recorder.record(scene.data)
     failure, kind, t_fail = "", "", float("nan")
@@ -209,4 +243,18 @@ def run_transport(setup: TransportSetup, run: TransportRunConfig) -> RunOutcome:
         result.real_time_factor,
         pd_gains,
         tuple(estimates),
+        _reference_shift(tasks, len(t), cfg.simulation.stacked_arms),
     )
+
+
+def _reference_shift(tasks, n: int, stacked: bool) -> dict[str, tuple] | None:
+    """Per side the weighing motion the estimator added to the reference, or ``None``."""
+    shifts = [getattr(task.controller, "reference_shift", None) for task in tasks]
+    if any(s is None for s in shifts):
+        return None
+    parts = [s(n) for s in shifts]
+    if stacked:
+        ((dq, ddq),) = parts
+        arms = (slice(0, NQ), slice(NQ, 2 * NQ))
+        return {side: (dq[:, sl], ddq[:, sl]) for side, sl in zip(SIDES, arms, strict=True)}
+    return dict(zip(SIDES, parts, strict=True))

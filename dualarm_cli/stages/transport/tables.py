@@ -42,12 +42,20 @@ class ArmErrors(NamedTuple):
 
 
 def arm_errors(setup: TransportSetup, out: RunOutcome) -> dict[str, ArmErrors]:
-    """Per side: ``θ − θd``, ``θ̇ − θ̇d`` and the applied torque over the logged steps."""
+    """Per side: ``θ − θd``, ``θ̇ − θ̇d`` and the applied torque over the logged steps.
+
+    A run whose controller moved on top of the reference (the weighing's lift-off,
+    ``out.reference_shift``) is measured against the reference it tracked, ``θd + δθ``.
+    """
     result = {}
     for side in SIDES:
         a, ref = out.arms[side], setup.joint_ref[side]
         n = len(a.q)
-        result[side] = ArmErrors(a.q - ref.q[:n], a.dq - ref.dq[:n], a.tau)
+        e1, e2 = a.q - ref.q[:n], a.dq - ref.dq[:n]
+        if out.reference_shift is not None:
+            dq_shift, ddq_shift = out.reference_shift[side]
+            e1, e2 = e1 - dq_shift[:n], e2 - ddq_shift[:n]
+        result[side] = ArmErrors(e1, e2, a.tau)
     return result
 
 

@@ -94,6 +94,8 @@ class RunOutcome(NamedTuple):
         pd_gains: The PD gains used per arm (pd runs), else ``None``.
         load_estimates: ``box_model: estimated``: what each slot's estimator weighed
             (:class:`~dualarm_cli.control.load_estimate.LoadEstimate`, one per slot).
+        reference_shift: ``box_model: estimated``: per side the weighing motion added to
+            the reference (``δθ``, ``δθ̇``, (n, 7) each, [rad], [rad/s]); ``None``: none.
     """
 
     run: TransportRunConfig
@@ -107,6 +109,7 @@ class RunOutcome(NamedTuple):
     real_time_factor: float
     pd_gains: dict[str, PDGains] | None
     load_estimates: tuple[LoadEstimate, ...] = ()
+    reference_shift: dict[str, tuple[np.ndarray, np.ndarray]] | None = None
 
     @property
     def estimated_mass_kg(self) -> float:
@@ -122,8 +125,10 @@ class RunOutcome(NamedTuple):
 
 class TransportResult(NamedTuple):
     """The shared setup, every run's outcome by name, and the proposed run's claims on
-    every GA trial (:mod:`dualarm_cli.stages.transport.trials`; ``None``: not asked)."""
+    every GA trial (:mod:`dualarm_cli.stages.transport.trials`; ``None``: not asked), and
+    the lifts on a mismatched plant (:mod:`dualarm_cli.stages.transport.mismatch`)."""
 
     setup: TransportSetup
     outcomes: dict[str, RunOutcome]
     over_trials: pd.DataFrame | None = None
+    mismatch: pd.DataFrame | None = None
