@@ -23,7 +23,7 @@ from dualarm_cli.config.common import (
     check_proposed,
     check_runs,
 )
-from dualarm_cli.config.mismatch import MismatchConfig
+from dualarm_cli.config.mismatch import MismatchConfig, non_negative
 from dualarm_cli.config.robot import RobotConfig
 
 if TYPE_CHECKING:  # the library is imported when a config is converted, not when loaded
@@ -35,13 +35,7 @@ if TYPE_CHECKING:  # the library is imported when a config is converted, not whe
 _G, _T = paper.GAINS, paper.SINGLE_ARM
 
 
-def _non_negative(v: tuple[float, ...]) -> tuple[float, ...]:
-    if any(x < 0 for x in v):
-        raise ValueError("every entry must be ≥ 0")
-    return v
-
-
-NonNegVec7 = Annotated[Vec7, AfterValidator(_non_negative), AfterValidator(within(1e4, ""))]
+NonNegVec7 = Annotated[Vec7, AfterValidator(non_negative), AfterValidator(within(1e4, ""))]
 Torque7 = Annotated[Vec7, AfterValidator(within(1e4, "N·m"))]
 
 

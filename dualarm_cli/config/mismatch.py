@@ -18,13 +18,14 @@ if TYPE_CHECKING:
     from dualarm_cli.sim.plant_mismatch import PlantMismatch
 
 
-def _non_negative(v: tuple[float, ...]) -> tuple[float, ...]:
+def non_negative(v: tuple[float, ...]) -> tuple[float, ...]:
+    """Validator: every entry ≥ 0."""
     if any(x < 0 for x in v):
         raise ValueError("every entry must be ≥ 0")
     return v
 
 
-Friction7 = Annotated[Vec7, AfterValidator(_non_negative), AfterValidator(within(50.0, "N·m"))]
+Friction7 = Annotated[Vec7, AfterValidator(non_negative), AfterValidator(within(50.0, "N·m"))]
 Bias7 = Annotated[Vec7, AfterValidator(within(50.0, "N·m"))]
 _ZERO7 = (0.0,) * 7
 

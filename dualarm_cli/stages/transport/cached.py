@@ -87,3 +87,23 @@ def rows_problem(rows: Any) -> str | None:
     if not isinstance(rows, list) or not all(isinstance(r, dict) for r in rows):
         return "not a list of rows"
     return None
+
+
+def cached_rows(cache: ResultCache | None, keys: list[CacheKey], items: list, lift, shared, jobs):
+    """Claim rows of every item: read from ``cache`` under ``keys`` when stored, else
+    ``lift(shared, item)`` in ``jobs`` processes (each stored as it finishes); in item order.
+    """
+    from dualarm_cli.runtime.pool import map_shared
+
+    rows: list[list[dict] | None] = [None] * len(items)
+    for i, key in enumerate(keys):
+        rows[i] = cache.load(key, list, rows_problem)
+    todo = [i for i, r in enumerate(rows) if r is None]
+
+    def finished(j: int, batch: list[dict]) -> None:
+        rows[todo[j]] = batch
+        if cache is not None:
+            cache.store(keys[todo[j]], batch)
+
+    map_shared(lift, shared, [items[i] for i in todo], jobs, finished)
+    return [r for batch in rows for r in batch]

@@ -16,8 +16,7 @@ import numpy as np
 import pandas as pd
 
 from dualarm_cli.runtime.cache import ResultCache
-from dualarm_cli.runtime.pool import map_shared
-from dualarm_cli.stages.transport.cached import rows_problem, run_keys
+from dualarm_cli.stages.transport.cached import cached_rows, run_keys
 from dualarm_cli.stages.transport.types import TransportSetup
 
 COLUMNS = (
@@ -75,18 +74,8 @@ def lift_mismatched(
         for case, run in items:
             extra = {"mismatch": case.model_dump(mode="json"), "seed": cfg.seed}
             keys += run_keys(cfg, [(setup.timing.intervals_s, run)], "transport.mismatch", extra)
-    rows: list[list[dict] | None] = [None] * len(items)
-    for i, key in enumerate(keys):
-        rows[i] = cache.load(key, list, rows_problem)
-    todo = [i for i, r in enumerate(rows) if r is None]
-
-    def finished(j: int, batch: list[dict]) -> None:
-        rows[todo[j]] = batch
-        if cache is not None:
-            cache.store(keys[todo[j]], batch)
-
-    map_shared(_lift, setup, [items[i] for i in todo], jobs, finished)
-    return pd.DataFrame([r for batch in rows for r in batch], columns=list(COLUMNS))
+    rows = cached_rows(cache, keys, items, _lift, setup, jobs)
+    return pd.DataFrame(rows, columns=list(COLUMNS))
 
 
 def summarize(table: pd.DataFrame) -> dict[str, dict[str, Any]]:

@@ -20,9 +20,8 @@ import pandas as pd
 from dualarm_cli.config.transport import TransportStageConfig
 from dualarm_cli.errors import ConfigError
 from dualarm_cli.runtime.cache import ResultCache
-from dualarm_cli.runtime.pool import map_shared
 from dualarm_cli.sim.dual_scene import SIDES
-from dualarm_cli.stages.transport.cached import rows_problem, run_keys
+from dualarm_cli.stages.transport.cached import cached_rows, run_keys
 from dualarm_cli.stages.transport.tables import PAPER_CLAIMS, arm_metrics, meets
 from dualarm_cli.stages.transport.types import TransportSetup
 
@@ -132,18 +131,8 @@ def lift_over_trials(
         if cache is not None
         else []
     )
-    rows: list[list[dict] | None] = [None] * len(trials)
-    for i, key in enumerate(keys):
-        rows[i] = cache.load(key, list, rows_problem)
-    todo = [i for i, r in enumerate(rows) if r is None]
-
-    def finished(j: int, batch: list[dict]) -> None:
-        rows[todo[j]] = batch
-        if cache is not None:
-            cache.store(keys[todo[j]], batch)
-
-    map_shared(_lift, (setup, run_cfg), [trials[i] for i in todo], jobs, finished)
-    return pd.DataFrame([r for batch in rows for r in batch])
+    rows = cached_rows(cache, keys, trials, _lift, (setup, run_cfg), jobs)
+    return pd.DataFrame(rows)
 
 
 def summarize(table: pd.DataFrame) -> dict[str, dict[str, Any]]:
