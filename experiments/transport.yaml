@@ -31,13 +31,18 @@ box:
   load_ramp_start_s: 1.0                # the controllers take up their share of the box
   load_ramp_s: 2.0                      # smoothly from 1 s to 3 s; the lift starts at 4 s
   estimate:                             # box_model: estimated (mass unknown to the controllers)
-    lift_start_s: 0.1                   # raise both flanges 6 mm off the support, with a
-    lift_s: 0.4                         # vertical integral force that takes up the load ...
-    lift_height_m: 0.006
+    lift_start_s: 0.1                   # a vertical force at each flange ramps up at
+    force_rate_n_s: 30.0                # 30 N/s, the reference held, until a flange rises
+    lift_detect_m: 0.0002               # 0.2 mm (the box is off its support); then the
+    lift_s: 0.6                         # reference rises 1.5 mm over 0.6 s and a vertical
+    lift_height_m: 0.0015               # integral force holds it ...
     integral_rate_rad_s: 6.0
-    measure_start_s: 2.4                # ... weigh it from the mean torques (least squares) ...
-    measure_s: 0.5
-    feed_s: 0.7                         # ... and hand it to the gravity model by 3.6 s
+    measure_start_s: 2.8                # ... weigh it from the mean torques (least squares) ...
+    measure_s: 0.4
+    feed_s: 0.6                         # ... and hand it to the model by 3.8 s: its gravity
+    load_feedforward: dynamics          # and inertial torques along the reference
+    offset_fade_start_s: 4.0            # the 1.5 mm offset is lowered during the lift's
+    offset_fade_s: 1.0                  # first second (part of the reference, not an error)
 runs:                                   # box_model: none | half_at_grasp | half_at_centre | estimated
   - {name: blf, controller: blf, box_model: half_at_grasp,
      label: "proposed (BLF-PD), half box"}

@@ -170,16 +170,36 @@ class EstimatorConfig(StrictModel):
     (:mod:`dualarm_cli.control.load_estimate`); the box's mass is known to no controller."""
 
     lift_start_s: float = Field(0.1, ge=0, le=600, description="Lift-off ramp starts [s].")
-    lift_s: float = Field(0.4, gt=0, le=60, description="Duration of the lift-off ramp [s].")
+    lift_s: float = Field(0.6, gt=0, le=60, description="Duration of the lift-off ramp [s].")
     lift_height_m: float = Field(
-        0.006, gt=0, le=0.05, description="Flange rise while weighing [m]."
+        0.0015, gt=0, le=0.05, description="Flange rise while weighing [m]."
     )
     integral_rate_rad_s: float = Field(
         6.0, gt=0, le=20, description="ω_i of the weighing's integral k_I = K_zz ω_i [rad/s]."
     )
-    measure_start_s: float = Field(2.4, ge=0, le=600, description="Torques averaged from [s].")
-    measure_s: float = Field(0.5, gt=0, le=60, description="Averaging window [s].")
-    feed_s: float = Field(0.7, gt=0, le=60, description="Hand-over to the model [s].")
+    measure_start_s: float = Field(2.8, ge=0, le=600, description="Torques averaged from [s].")
+    measure_s: float = Field(0.4, gt=0, le=60, description="Averaging window [s].")
+    feed_s: float = Field(0.6, gt=0, le=60, description="Hand-over to the model [s].")
+    force_rate_n_s: float = Field(
+        30.0,
+        ge=0,
+        le=1000,
+        description="> 0: the load is taken up by a vertical force ramping at this rate "
+        "[N/s] per flange, the reference held until the box leaves its support; 0: by the "
+        "integral against a rising reference.",
+    )
+    lift_detect_m: float = Field(
+        2e-4, gt=0, le=0.01, description="Flange rise that says the box is off its support [m]."
+    )
+    offset_fade_start_s: float = Field(
+        4.0, ge=0, le=600, description="force_rate_n_s > 0: the lift-off offset lowered from [s]."
+    )
+    offset_fade_s: float = Field(1.0, gt=0, le=60, description="... over this long [s].")
+    load_feedforward: Literal["gravity", "dynamics"] = Field(
+        "dynamics",
+        description="The estimated load in the gravity model only, or also its inertial "
+        "torques along the reference (RNEA with the load minus without).",
+    )
 
     @model_validator(mode="after")
     def _ordered(self) -> EstimatorConfig:
@@ -190,6 +210,13 @@ class EstimatorConfig(StrictModel):
                 "measure_start_s",
                 "lift_start_s",
                 "lift_s",
+            )
+        if self.force_rate_n_s > 0 and self.offset_fade_start_s < self.end_s:
+            raise CrossFieldError(
+                f"the lift-off offset is lowered from offset_fade_start_s = "
+                f"{self.offset_fade_start_s:g} s, before the hand-over ends at {self.end_s:g} s",
+                "offset_fade_start_s",
+                "feed_s",
             )
         return self
 

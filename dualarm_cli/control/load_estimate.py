@@ -54,6 +54,16 @@ class EstimatorTiming:
         integral_rate_rad_s: ω_i of ``k_I = K_zz ω_i`` [rad/s].
         measure_start_s, measure_s: Averaging window of the torques [s].
         feed_s: Duration of the hand-over after the window [s].
+        force_rate_n_s: > 0: take the load up by a vertical force ramping at this rate
+            [N/s] from ``lift_start_s`` with the reference held, until a flange rises
+            ``lift_detect_m`` [m] (the box is off its support); then the reference rises
+            ``lift_height_m`` over ``lift_s`` and the integral holds it. The offset stays
+            through the hand-over and is lowered from ``offset_fade_start_s`` over
+            ``offset_fade_s`` [s], during the lift. 0: the reference rises from
+            ``lift_start_s`` and the integral alone takes the load up.
+        load_feedforward: ``gravity``: the estimated load enters the gravity model only;
+            ``dynamics``: also its inertial torques along the reference,
+            ``RNEA_loaded(q, θ̇d, θ̈d) − RNEA_arm(q, θ̇d, θ̈d)``.
     """
 
     lift_start_s: float = 0.1
@@ -63,6 +73,11 @@ class EstimatorTiming:
     measure_start_s: float = 2.4
     measure_s: float = 0.5
     feed_s: float = 0.7
+    force_rate_n_s: float = 0.0
+    lift_detect_m: float = 2e-4
+    offset_fade_start_s: float = 4.0
+    offset_fade_s: float = 1.0
+    load_feedforward: str = "gravity"
 
     @property
     def end_s(self) -> float:
@@ -144,13 +159,22 @@ class LoadEstimator:
         self.inner.start(reference, bounds, dt)
         self.estimate, self.dt = None, float(dt)
         t, tm = reference.t, self.timing
-        self.rise = smoothstep((t - tm.lift_start_s) / tm.lift_s)
-        self.rate = np.gradient(self.rise, t) if len(t) > 1 else np.zeros_like(t)
+        self.t = t
+        if tm.force_rate_n_s > 0:  # the reference stays until the box is off its support
+            self.level, self.level_rate = np.zeros(len(t)), np.zeros(len(t))
+        else:
+            rise = smoothstep((t - tm.lift_start_s) / tm.lift_s)
+            self.level, self.level_rate = self._faded(rise, t)
+        self.k_lift: int | None = None
         self.k_measure = int(np.searchsorted(t, tm.measure_start_s))
         self.k_estimate = int(np.searchsorted(t, tm.measure_start_s + tm.measure_s))
         fed = smoothstep((t - tm.measure_start_s - tm.measure_s) / tm.feed_s)
         self.fed = np.where(np.arange(len(t)) >= self.k_estimate, fed, 0.0)
         self.k_end = int(np.searchsorted(t, tm.end_s))
+        if tm.force_rate_n_s <= 0:  # the lift-off offset fades out with the hand-over
+            self.level[self.k_end :] = self.level_rate[self.k_end :] = 0.0
+            self.level[: self.k_end] *= 1.0 - self.fed[: self.k_end]
+            self.level_rate[: self.k_end] *= 1.0 - self.fed[: self.k_end]
         self.dq_offset = self._offset(reference.q[0])
         n = len(self.kp)
         # vertical rows of the flange Jacobians at the start (the weighing moves millimetres)
@@ -166,7 +190,7 @@ class LoadEstimator:
         self.force = np.zeros(len(self.arms))
         self.sum_tau, self.sum_q, self.count = np.zeros(n), np.zeros(n), 0
         self.loaded: list[Arm] = []
-        self._q_d, self._switched = reference.q, False
+        self._q_d, self._ref, self._switched = reference.q, reference, False
 
     def reference_shift(self, n: int) -> tuple[np.ndarray, np.ndarray]:
         """The weighing motion the inner controller tracked on top of the reference.
@@ -177,23 +201,44 @@ class LoadEstimator:
             The run's errors are taken against ``θd + δθ``, so the lift-off is motion, not
             error.
         """
-        k = np.arange(n)
-        keep = np.where(k < self.k_end, 1.0 - self.fed[:n], 0.0)
         return (
-            (keep * self.rise[:n])[:, None] * self.dq_offset,
-            (keep * self.rate[:n])[:, None] * self.dq_offset,
+            self.level[:n, None] * self.dq_offset,
+            self.level_rate[:n, None] * self.dq_offset,
         )
 
+    @staticmethod
+    def _faded(level: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        rate = np.gradient(level, t) if len(t) > 1 else np.zeros_like(t)
+        return level, rate
+
+    def _lifted(self, k: int) -> None:
+        """The box left its support at step k: the reference rises ``lift_height_m`` over
+        ``lift_s`` from here, and is lowered again (``offset_fade_*``) once the box is
+        carried by the model, during the lift."""
+        tm, t = self.timing, self.t
+        self.k_lift = k
+        up = smoothstep((t - t[k]) / tm.lift_s) * (np.arange(len(t)) >= k)
+        down = 1.0 - smoothstep((t - tm.offset_fade_start_s) / tm.offset_fade_s)
+        self.level, self.level_rate = self._faded(up * down, t)
+
     def torque(self, k: int, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        q_s = q - self.level[k] * self.dq_offset
+        dq_s = dq - self.level_rate[k] * self.dq_offset
         if k >= self.k_end:
-            tau = self.inner.torque(k, q, dq)
-            return tau if self._switched else tau + self._load_gravity(q, 1.0)
+            tau = self.inner.torque(k, q_s, dq_s)
+            return tau if self._switched else tau + self._load_torque(k, q, 1.0)
         keep = 1.0 - self.fed[k]
-        shift = (keep * self.rise[k]) * self.dq_offset
-        q_s = q - shift
-        tau = self.inner.torque(k, q_s, dq - (keep * self.rate[k]) * self.dq_offset).copy()
+        tau = self.inner.torque(k, q_s, dq_s).copy()
         if k < self.k_estimate:
-            self.force -= (self.dt * self.ki) * matvec(self.jz, q_s - self._q_d[k])
+            e_z = matvec(self.jz, q_s - self._q_d[k])  # each flange's height error [m]
+            ramp = self.timing.force_rate_n_s
+            if ramp > 0 and self.k_lift is None:
+                if self.t[k] >= self.timing.lift_start_s:
+                    self.force += self.dt * ramp
+                if e_z.max() > self.timing.lift_detect_m:
+                    self._lifted(k)
+            else:
+                self.force -= (self.dt * self.ki) * e_z
         tau += keep * matvec(self.jz.T, self.force)
         if self.k_measure <= k < self.k_estimate:
             self.sum_tau += tau if self.torque_error is None else tau + self.torque_error[k]
@@ -202,7 +247,7 @@ class LoadEstimator:
         elif k >= self.k_estimate:
             if self.estimate is None:
                 self._weigh(k)
-            tau += self._load_gravity(q, self.fed[k])
+            tau += self._load_torque(k, q, self.fed[k])
         if k == self.k_end - 1:
             self._switch()
         return tau
@@ -229,16 +274,27 @@ class LoadEstimator:
             for arm, m in zip(self.arms, shares, strict=True)
         ]
 
-    def _load_gravity(self, q: np.ndarray, share: float) -> np.ndarray:
-        """``share × (g_estimated(q) − g_arm(q))`` [N·m] (dof,)."""
+    def _load_torque(self, k: int, q: np.ndarray, share: float) -> np.ndarray:
+        """``share × (g_estimated(q) − g_arm(q))`` [N·m] (dof,), or with
+        ``load_feedforward: dynamics`` the RNEA difference along the reference at step k."""
         out = np.empty(len(q))
+        dynamics = self.timing.load_feedforward == "dynamics"
         for i, (arm, loaded) in enumerate(zip(self.arms, self.loaded, strict=True)):
             sl = slice(NQ * i, NQ * (i + 1))
-            out[sl] = loaded.gravity(q[sl]) - arm.gravity(q[sl])
+            if dynamics:
+                dq_d, ddq_d = self._ref.dq[k, sl], self._ref.ddq[k, sl]
+                out[sl] = loaded.inverse_dynamics(q[sl], dq_d, ddq_d) - arm.inverse_dynamics(
+                    q[sl], dq_d, ddq_d
+                )
+            else:
+                out[sl] = loaded.gravity(q[sl]) - arm.gravity(q[sl])
         return share * out
 
     def _switch(self) -> None:
-        """After the hand-over, the inner controller's own gravity model carries the load."""
+        """After the hand-over, the inner controller's own gravity model carries the load
+        (with ``load_feedforward: dynamics`` the wrapper keeps adding the load's torques)."""
+        if self.timing.load_feedforward == "dynamics":
+            return
         gravity = getattr(self.inner, "gravity", None)
         if gravity is None or not self.loaded:
             return

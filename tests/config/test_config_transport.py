@@ -12,6 +12,7 @@ from dualarm_cli.config.transport import (
     BoxConfig,
     CameraConfig,
     GraspConfig,
+    EstimatorConfig,
     MotionConfig,
     RenderConfig,
     TransportRunConfig,
@@ -86,6 +87,13 @@ def test_the_default_experiment_is_the_papers_lift_with_the_code_defaults():
         (RenderConfig, "gif_fps", 0.0, "greater than 0"),
         (RenderConfig, "gif_speedup", 0.0, "greater than 0"),
         (RenderConfig, "run", "Bad", "should match pattern"),
+        (EstimatorConfig, "force_rate_n_s", -1.0, "greater than or equal to 0"),
+        (EstimatorConfig, "force_rate_n_s", 2000.0, "less than or equal to 1000"),
+        (EstimatorConfig, "lift_detect_m", 0.0, "greater than 0"),
+        (EstimatorConfig, "lift_detect_m", 0.02, "less than or equal to 0.01"),
+        (EstimatorConfig, "offset_fade_s", 0.0, "greater than 0"),
+        (EstimatorConfig, "offset_fade_start_s", -1.0, "greater than or equal to 0"),
+        (EstimatorConfig, "load_feedforward", "inertia", "'gravity' or 'dynamics'"),
     ],
 )
 def test_field_ranges(model, field, value, message):
@@ -114,6 +122,7 @@ def test_field_ranges(model, field, value, message):
             {"name": "b", "controller": "blf", "gravity_compensation": False},
             "box_model needs gravity_compensation",
         ),
+        (EstimatorConfig, {"offset_fade_start_s": 3.0}, "before the hand-over ends"),
     ],
 )
 def test_cross_field_checks(model, kwargs, message):
