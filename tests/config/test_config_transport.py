@@ -11,8 +11,8 @@ from dualarm_cli.config.base import load_config
 from dualarm_cli.config.transport import (
     BoxConfig,
     CameraConfig,
-    GraspConfig,
     EstimatorConfig,
+    GraspConfig,
     MotionConfig,
     RenderConfig,
     TransportRunConfig,
