@@ -308,6 +308,13 @@ def section_transport(root: Path) -> str:
         out.append(
             "Errors, torques and the box (all runs):\n\n" + markdown_table(t[cols], ".4g") + "\n"
         )
+    mismatch = root / "transport" / "mismatch.csv"
+    if mismatch.is_file():
+        out.append(
+            "On a plant that is not the model (beyond the paper; docs/transport.md §12):\n\n"
+            + markdown_table(pd.read_csv(mismatch), ".4g")
+            + "\n"
+        )
     out.append(f"Rendering: {s.get('rendering')}.\n\n")
     for rel, cap in (
         ("transport/figure_9.png", "Figure 9"),

@@ -19,6 +19,7 @@ from typing import Any, NamedTuple
 import pandas as pd
 
 from dualarm_cli import paper
+from dualarm_cli.report.mismatch_rows import control_mismatch_rows, transport_mismatch_rows
 
 MISSING = "—"
 #: A median within this factor of the paper's (lower is better) holds; within PARTLY, partly.
@@ -378,6 +379,8 @@ def verdicts(root: Path) -> list[Verdict]:
         *transport_rows(root),
         *speed_rows(root),
         *beyond_rows(root),
+        *control_mismatch_rows(root, Verdict),
+        *transport_mismatch_rows(root, Verdict),
     ]
 
 

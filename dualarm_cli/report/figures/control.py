@@ -52,25 +52,52 @@ def error_pair(run, label: str, pa: str, pb: str):
     return fig
 
 
+def barrier_usage(e1: np.ndarray, ka: np.ndarray, kb: np.ndarray) -> np.ndarray:
+    """How much of its barrier each joint's error uses: ``e1/k_b`` where ``e1 ≥ 0``, else
+    ``e1/k_a`` (eq 14's ``(−k_a, k_b)``; ±1 is the barrier), (n, 7) from (n, 7) each."""
+    return np.where(e1 >= 0, e1 / kb, e1 / ka)
+
+
 def barrier_figure(t, e1, bounds, label: str):
-    """Each joint's error inside its time-varying barrier (−k_a, k_b), eq (14)."""
+    """Every joint's error inside its time-varying barrier (−k_a, k_b), eq (14).
+
+    (a) the barrier and all seven errors on one scale (one band when the bounds are the
+    same for every joint, as for the §6 test's common θd); (b) what differs between the
+    joints: the share of its barrier each error uses, ``e1/k_b`` or ``e1/k_a``, its largest
+    value and the smallest margin per joint in the legend (outside the axes).
+    """
     n = len(t)
-    fig, axes = plt.subplots(7, 1, figsize=(9, 11), sharex=True)
-    for j, ax in enumerate(axes):
-        ax.fill_between(t, -bounds.ka[:n, j], bounds.kb[:n, j], color="0.9", label="(−k_a, k_b)")
-        ax.plot(t, e1[:, j], color=COLORS[j], lw=0.9)
-        margin = np.minimum(bounds.kb[:n, j] - e1[:, j], e1[:, j] + bounds.ka[:n, j]).min()
-        ax.set_ylabel(f"j{j + 1} [rad]")
-        ax.text(
-            0.99,
-            0.05,
-            f"min margin {margin:.3g} rad",
-            transform=ax.transAxes,
-            ha="right",
-            fontsize=7,
+    ka, kb = bounds.ka[:n], bounds.kb[:n]
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(10, 7.5), sharex=True)
+    if np.allclose(ka, ka[:, :1]) and np.allclose(kb, kb[:, :1]):
+        top.fill_between(t, -ka[:, 0], kb[:, 0], color="0.9", label="(−k_a, k_b), every joint")
+    else:
+        for j in range(e1.shape[1]):
+            top.plot(t, kb[:, j], "--", color=COLORS[j], lw=0.7)
+            top.plot(t, -ka[:, j], ":", color=COLORS[j], lw=0.7)
+    usage = barrier_usage(e1, ka, kb)
+    margin = np.minimum(kb - e1, e1 + ka).min(axis=0)
+    for j in range(e1.shape[1]):
+        top.plot(t, e1[:, j], color=COLORS[j], lw=0.9)
+        bottom.plot(
+            t,
+            usage[:, j],
+            color=COLORS[j],
+            lw=0.9,
+            label=f"joint {j + 1}: max {np.abs(usage[:, j]).max():.3g}, "
+            f"margin ≥ {margin[j]:.3g} rad",
         )
-    axes[0].set_title(f"{label}: e1 inside the barrier")
-    axes[-1].set_xlabel("t [s]")
+    top.set(ylabel="e1 [rad]", title=f"(a) {label}: e1 of every joint inside the barrier")
+    top.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    bottom.axhline(0.0, color="0.5", lw=0.6)
+    bottom.set(
+        xlabel="t [s]",
+        ylabel="e1 / k_b  (e1 < 0: e1 / k_a)",
+        title="(b) the share of its barrier each joint's error uses (±1: the barrier)",
+    )
+    bottom.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    for ax in (top, bottom):
+        ax.grid(alpha=0.3)
     fig.tight_layout()
     return fig
 
