@@ -9,6 +9,9 @@ full:
     - "motion.intervals_csv={results}/optimize/table2/best_intervals.csv"
     # the proposed run also lifted on every trial of Table 2: claims over the trials
     - "motion.trial_intervals_csv={results}/optimize/table2/trial_intervals.csv"
+    # ... and on the gradient optimum; the claims counted over the winning scheme's trials
+    # and the gradient optimum (motion.counted_trials: best_scheme)
+    - "motion.gradient_intervals_csv={results}/optimize/table2/gradient_intervals.csv"
   fastest: ["motion.intervals_csv={results}/optimize/table2/gradient_intervals.csv"]
 ci:                       # the same pipeline, smaller: a few minutes; CI compares its tables
   table1: ["experiment.trials=2", "optimizer.generations=30"]

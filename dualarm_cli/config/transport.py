@@ -54,6 +54,18 @@ class MotionConfig(StrictModel):
         "(as 'optimize' writes trial_intervals.csv): the proposed run is also lifted on each "
         "trial and its claims reported over the trials (over_trials.csv); null: not done.",
     )
+    gradient_intervals_csv: str | None = Field(
+        None,
+        description="CSV with an 'interval_s' column of the gradient optimizer's intervals "
+        "(as 'optimize' writes gradient_intervals.csv): lifted beside the GA trials (run "
+        "'gradient') and counted with them; null: not lifted.",
+    )
+    counted_trials: Literal["best_scheme", "all"] = Field(
+        "best_scheme",
+        description="Which lifts over_trials' 'holds in k of n' counts: the trials of the "
+        "scheme whose trial won (optimize's summary.json beside trial_intervals_csv names "
+        "it) and the gradient optimum, or every trial lifted.",
+    )
     master_csv: str | None = Field(
         None,
         description="CSV of the master's joints sampled in time, columns t [s], q1 … q7 "
@@ -91,7 +103,7 @@ class MotionConfig(StrictModel):
 
     @model_validator(mode="after")
     def _csv_name(self) -> MotionConfig:
-        for field in ("intervals_csv", "master_csv", "trial_intervals_csv"):
+        for field in ("intervals_csv", "master_csv", "trial_intervals_csv", "gradient_intervals_csv"):
             value = getattr(self, field)
             if value is not None and not value.endswith(".csv"):
                 raise ValueError(f"{field} must name a .csv file, got {value!r}")
@@ -100,6 +112,13 @@ class MotionConfig(StrictModel):
                 "set either intervals_csv or master_csv (the other to null)",
                 "intervals_csv",
                 "master_csv",
+            )
+        if self.gradient_intervals_csv is not None and self.trial_intervals_csv is None:
+            raise CrossFieldError(
+                "gradient_intervals_csv is lifted beside the GA trials; set "
+                "trial_intervals_csv too",
+                "gradient_intervals_csv",
+                "trial_intervals_csv",
             )
         if self.master_csv is not None and self.trial_intervals_csv is not None:
             raise CrossFieldError(

@@ -181,7 +181,9 @@ def _over_trials(best: str, trials: dict[str, Any]) -> tuple[str, str]:
     k, n = int(trials["holds"]), int(trials["trials"])
     span = f"{_fmt(trials['min'], 3)}–{_fmt(trials['max'], 3)}"
     holds = "yes" if k == n else ("no" if k == 0 else PARTLY_WORD)
-    return f"{best}; holds in {k} of {n} trials, {span}", holds
+    runs = trials.get("runs")
+    which = f" ({' + '.join(runs)})" if runs else ""
+    return f"{best}; holds in {k} of {n} trials{which}, {span}", holds
 
 
 def transport_rows(root: Path) -> list[Verdict]:

@@ -39,7 +39,13 @@ def run_keys(
     config's part of the key and the model file's digest are the same for every lift.
     """
     config = cfg.model_dump(mode="json", exclude=NOT_IN_KEY)
-    for name in ("intervals_csv", "trial_intervals_csv", "optimize_trials"):
+    for name in (
+        "intervals_csv",
+        "trial_intervals_csv",
+        "gradient_intervals_csv",
+        "counted_trials",
+        "optimize_trials",
+    ):
         config["motion"].pop(name, None)
     # the intervals decide the motion; how they were found (on the spot) does not
     config.pop("optimizer", None)

@@ -23,6 +23,7 @@ from dualarm_cli.runtime.pool import result, shared_pool
 from dualarm_cli.stages.transport import tables
 from dualarm_cli.stages.transport.mismatch import summarize as summarize_mismatch
 from dualarm_cli.stages.transport.simulate import scene_for
+from dualarm_cli.stages.transport.trials import counted_runs
 from dualarm_cli.stages.transport.trials import summarize as summarize_trials
 from dualarm_cli.stages.transport.types import TransportResult
 from dualarm_cli.stages.transport.verdicts import verdicts
@@ -187,7 +188,9 @@ def write_outputs(run_dir, res: TransportResult, jobs: int = 1) -> dict:
         summary.update(verdicts(setup, res.outcomes))
         if res.over_trials is not None:
             run_dir.write_table("over_trials", res.over_trials, floatfmt=".4g")
-            summary["over_trials"] = summarize_trials(res.over_trials)
+            summary["over_trials"] = summarize_trials(
+                res.over_trials, counted_runs(cfg, res.over_trials)
+            )
         if res.mismatch is not None:
             run_dir.write_table("mismatch", res.mismatch, floatfmt=".4g")
             summary["plant_mismatch"] = summarize_mismatch(res.mismatch)

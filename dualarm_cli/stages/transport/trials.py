@@ -11,6 +11,7 @@ reported as "holds in k of N trials" with its range (``over_trials.csv``, ``summ
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 from typing import Any
 
@@ -25,10 +26,14 @@ from dualarm_cli.stages.transport.cached import cached_rows, run_keys
 from dualarm_cli.stages.transport.tables import PAPER_CLAIMS, arm_metrics, meets
 from dualarm_cli.stages.transport.types import TransportSetup
 
+log = logging.getLogger(__name__)
+
 FIELD = "motion.trial_intervals_csv"
 #: Largest file read [bytes]: 100 trials × 50 intervals is ≈ 0.2 MB.
 MAX_BYTES = 8 << 20
 COLUMNS = ("run", "test", "index", "interval_s")
+#: The run label of the gradient optimum's lift among the trials.
+GRADIENT = "gradient"
 
 
 def read_trial_intervals(path: str, n: int) -> list[tuple[str, int, np.ndarray]]:
@@ -125,6 +130,11 @@ def lift_over_trials(
     if path is None:
         return pd.DataFrame(columns=["run", "test", "arm", "quantity", "ours", "met", "status"])
     trials = read_trial_intervals(path, cfg.planner.n_steps)
+    if cfg.motion.gradient_intervals_csv is not None:  # the gradient optimum, as one trial
+        from dualarm_cli.stages.transport.run import read_intervals
+
+        grad = read_intervals(cfg.motion.gradient_intervals_csv, cfg.planner.n_steps)
+        trials.append((GRADIENT, 1, grad))
     run_cfg = next(r for r in cfg.all_runs if r.name == cfg.proposed_run)
     keys = (
         run_keys(cfg, [(x, run_cfg) for _, _, x in trials], "transport.trial")
@@ -135,9 +145,33 @@ def lift_over_trials(
     return pd.DataFrame(rows)
 
 
-def summarize(table: pd.DataFrame) -> dict[str, dict[str, Any]]:
-    """Per ``arm/quantity``: trials, how many hold, and the range of the values."""
+def counted_runs(cfg: TransportStageConfig, lifted: pd.DataFrame) -> list[str] | None:
+    """The runs of the trials a claim is counted over (``motion.counted_trials``), or
+    ``None`` for every trial: the scheme of the winning trial — the lowest
+    ``best_fitness`` of optimize's ``trials.csv`` beside ``trial_intervals_csv`` — and
+    the gradient optimum when it is lifted; among the runs ``lifted`` holds (GA trials,
+    not optimize's deterministic references). Without that file every trial counts (a
+    warning)."""
+    m = cfg.motion
+    if m.counted_trials == "all" or m.trial_intervals_csv is None:
+        return None
+    path = Path(m.trial_intervals_csv).with_name("trials.csv")
+    try:
+        df = pd.read_csv(path)
+        df = df[df["run"].isin(set(lifted["run"]))]
+        best = df.loc[pd.to_numeric(df["best_fitness"]).idxmin(), "run"]
+    except (OSError, ValueError, KeyError, TypeError, pd.errors.ParserError):
+        log.warning("%s names no winning trial: the claims count every trial", path)
+        return None
+    return [str(best)] + ([GRADIENT] if m.gradient_intervals_csv is not None else [])
+
+
+def summarize(table: pd.DataFrame, runs: list[str] | None = None) -> dict[str, dict[str, Any]]:
+    """Per ``arm/quantity``: trials, how many hold, and the range of the values — over the
+    rows of ``runs`` (the trials' run labels, :func:`counted_runs`), or every row."""
     out: dict[str, dict[str, Any]] = {}
+    if runs is not None:
+        table = table[table["run"].isin(runs)]
     if table.empty:
         return out
     for (arm, quantity), g in table.groupby(["arm", "quantity"], sort=False):
@@ -147,5 +181,6 @@ def summarize(table: pd.DataFrame) -> dict[str, dict[str, Any]]:
             "holds": int(g["met"].sum()),
             "min": round(float(np.nanmin(values)), 6) if np.isfinite(values).any() else None,
             "max": round(float(np.nanmax(values)), 6) if np.isfinite(values).any() else None,
+            "runs": list(dict.fromkeys(g["run"])),
         }
     return out
