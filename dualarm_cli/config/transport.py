@@ -103,7 +103,8 @@ class MotionConfig(StrictModel):
 
     @model_validator(mode="after")
     def _csv_name(self) -> MotionConfig:
-        for field in ("intervals_csv", "master_csv", "trial_intervals_csv", "gradient_intervals_csv"):
+        csvs = ("intervals_csv", "master_csv", "trial_intervals_csv", "gradient_intervals_csv")
+        for field in csvs:
             value = getattr(self, field)
             if value is not None and not value.endswith(".csv"):
                 raise ValueError(f"{field} must name a .csv file, got {value!r}")

@@ -76,7 +76,7 @@ def test_without_optimizes_trials_every_trial_counts(tmp_path, caplog):
 def test_gradient_intervals_need_the_trials():
     with pytest.raises(ValidationError, match="set trial_intervals_csv too"):
         MotionConfig(gradient_intervals_csv="g.csv")
-    with pytest.raises(ValidationError, match="must name a .csv"):
+    with pytest.raises(ValidationError, match=r"must name a \.csv"):
         MotionConfig(trial_intervals_csv="t.csv", gradient_intervals_csv="g.txt")
     with pytest.raises(ValidationError, match="'best_scheme' or 'all'"):
         MotionConfig(counted_trials="median")
