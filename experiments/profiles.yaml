@@ -12,6 +12,9 @@ full:
     # ... and on the gradient optimum; the claims counted over the winning scheme's trials
     # and the gradient optimum (motion.counted_trials: best_scheme)
     - "motion.gradient_intervals_csv={results}/optimize/table2/gradient_intervals.csv"
+    # the main lift (every run, Figures 9-10, the tables) on the winning scheme's median
+    # trial by fitness, not its best: one trial's figures, not the luckiest one's
+    - "motion.lifted_trial=median"
   fastest: ["motion.intervals_csv={results}/optimize/table2/gradient_intervals.csv"]
 ci:                       # the same pipeline, smaller: a few minutes; CI compares its tables
   table1: ["experiment.trials=2", "optimizer.generations=30"]

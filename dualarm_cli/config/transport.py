@@ -60,6 +60,12 @@ class MotionConfig(StrictModel):
         "(as 'optimize' writes gradient_intervals.csv): lifted beside the GA trials (run "
         "'gradient') and counted with them; null: not lifted.",
     )
+    lifted_trial: Literal["intervals_csv", "median"] = Field(
+        "intervals_csv",
+        description="The main lift (every run, Figures 9–10, the tables): intervals_csv's "
+        "intervals, or 'median': the trial of median fitness among the winning scheme's "
+        "trials of trial_intervals_csv (optimize's trials.csv beside it ranks them).",
+    )
     counted_trials: Literal["best_scheme", "all"] = Field(
         "best_scheme",
         description="Which lifts over_trials' 'holds in k of n' counts: the trials of the "
@@ -119,6 +125,12 @@ class MotionConfig(StrictModel):
                 "gradient_intervals_csv is lifted beside the GA trials; set "
                 "trial_intervals_csv too",
                 "gradient_intervals_csv",
+                "trial_intervals_csv",
+            )
+        if self.lifted_trial == "median" and self.trial_intervals_csv is None:
+            raise CrossFieldError(
+                "lifted_trial 'median' picks one of trial_intervals_csv's trials; set it",
+                "lifted_trial",
                 "trial_intervals_csv",
             )
         if self.master_csv is not None and self.trial_intervals_csv is not None:

@@ -130,9 +130,13 @@ def figure_10(t, errors: dict, label: str, motion, ylims=None, load=None, releas
             )
         )
     # one legend above the panels, off every curve
-    fig.legend(handles=handles, ncol=6, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, 0.955))
+    # a title of several lines (the run, the master's trial) pushes the legend down
+    drop = 0.025 * label.count("\n")
+    fig.legend(
+        handles=handles, ncol=6, fontsize=7, loc="upper center", bbox_to_anchor=(0.5, 0.955 - drop)
+    )
     fig.suptitle(f"Figure 10 (a)–(f): {label}", fontsize=11)
-    fig.tight_layout(rect=(0, 0, 1, 0.93))
+    fig.tight_layout(rect=(0, 0, 1, 0.93 - drop))
     return fig
 
 

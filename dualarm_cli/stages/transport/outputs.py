@@ -115,7 +115,9 @@ def _figure_tasks(res: TransportResult, labels: dict[str, str]) -> list[FigureTa
     for name, fig_name in twins:
         out = res.outcomes[name]
         release = figs.support_release_s(out.trace)
-        args = (out.t, errs[name], labels[name], motion, ylims, load, release)
+        # the master's intervals: which trial's lift this one figure shows
+        label = f"{labels[name]}\nmaster: {setup.timing.source}"
+        args = (out.t, errs[name], label, motion, ylims, load, release)
         tasks.append(FigureTask(fig_name, figs.figure_10, args))
     shown = [n for n in (cfg.proposed_run, cfg.baseline_run) if n is not None]
     paths = {labels[n]: tables.flange_paths(setup, res.outcomes[n]) for n in shown}
@@ -139,7 +141,8 @@ def _finish_rendering(run_dir, res: TransportResult, batches: list, strip_t: lis
         return strip
     run = res.outcomes[cfg.render_run].run
     files.save_figure_files(
-        figure_9(strip, strip_t, run.label or run.name), *run_dir.figure_paths("figure_9")
+        figure_9(strip, strip_t, f"{run.label or run.name}\nmaster: {res.setup.timing.source}"),
+        *run_dir.figure_paths("figure_9"),
     )
     failed = [b for b in gif if isinstance(b, str)]
     if failed:

@@ -40,7 +40,7 @@ from dualarm_cli.stages.transport.cached import load_outcome, run_keys, store_ou
 from dualarm_cli.stages.transport.mismatch import lift_mismatched
 from dualarm_cli.stages.transport.outputs import write_outputs
 from dualarm_cli.stages.transport.simulate import build_tasks, run_transport, scene_for
-from dualarm_cli.stages.transport.trials import lift_over_trials
+from dualarm_cli.stages.transport.trials import lift_over_trials, median_trial
 from dualarm_cli.stages.transport.types import (
     MasterTiming,
     RunOutcome,
@@ -202,7 +202,8 @@ def prepare(cfg: TransportStageConfig, cache: ResultCache | None = None) -> Tran
         q_waypoints = compute_plan(
             PlanStageConfig(robot=cfg.robot, planner=cfg.planner), dual
         ).waypoints.q_left
-        timing = master_timing(cfg, q_waypoints, cache)
+        given = median_trial(cfg) if cfg.motion.lifted_trial == "median" else None
+        timing = master_timing(cfg, q_waypoints, cache, given)
     return setup_for(cfg, dual, timing)
 
 

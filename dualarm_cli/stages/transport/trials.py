@@ -145,6 +145,40 @@ def lift_over_trials(
     return pd.DataFrame(rows)
 
 
+def median_trial(cfg: TransportStageConfig) -> tuple[np.ndarray, str]:
+    """The winning scheme's trial of median fitness (``motion.lifted_trial: median``).
+
+    The scheme is that of the lowest ``best_fitness`` in optimize's ``trials.csv`` beside
+    ``trial_intervals_csv`` (among the runs that file holds); of an even number of trials
+    the better of the middle two.
+
+    Returns:
+        Its intervals [s] (n,) and where they come from (for the figures and tables).
+
+    Raises:
+        ConfigError: No ``trials.csv``, or none of its rows is a trial of the file.
+    """
+    path = cfg.motion.trial_intervals_csv
+    trials = read_trial_intervals(path, cfg.planner.n_steps)
+    ranks = Path(path).with_name("trials.csv")
+    try:
+        df = pd.read_csv(ranks)
+        df["best_fitness"] = pd.to_numeric(df["best_fitness"])
+    except (OSError, ValueError, KeyError, pd.errors.ParserError):
+        raise ConfigError(str(ranks), FIELD, "cannot rank the trials (optimize's trials.csv)")
+    df = df[df["run"].isin({run for run, _, _ in trials})]
+    if df.empty:
+        raise ConfigError(str(ranks), FIELD, "ranks none of trial_intervals_csv's trials")
+    scheme = df.loc[df["best_fitness"].idxmin(), "run"]
+    ranked = df[df["run"] == scheme].sort_values("best_fitness")
+    row = ranked.iloc[(len(ranked) - 1) // 2]
+    x = next(x for run, test, x in trials if run == scheme and test == int(row["test"]))
+    return x, (
+        f"the median trial of {scheme} by fitness: test {int(row['test'])} of "
+        f"{len(ranked)} ({path})"
+    )
+
+
 def counted_runs(cfg: TransportStageConfig, lifted: pd.DataFrame) -> list[str] | None:
     """The runs of the trials a claim is counted over (``motion.counted_trials``), or
     ``None`` for every trial: the scheme of the winning trial — the lowest

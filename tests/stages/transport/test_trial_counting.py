@@ -80,3 +80,35 @@ def test_gradient_intervals_need_the_trials():
         MotionConfig(trial_intervals_csv="t.csv", gradient_intervals_csv="g.txt")
     with pytest.raises(ValidationError, match="'best_scheme' or 'all'"):
         MotionConfig(counted_trials="median")
+
+
+def test_the_main_lift_on_the_winning_schemes_median_trial(folder):
+    from dualarm_cli.stages.transport.trials import median_trial
+
+    n = TransportStageConfig().planner.n_steps
+    rows = [
+        {"run": run, "test": test, "index": i + 1, "interval_s": 0.1 * test + 0.01 * k}
+        for k, (run, test) in enumerate(
+            [("scheme 1", 1), ("scheme 1", 2), ("scheme 2", 1), ("scheme 2", 2), ("scheme 2", 3)]
+        )
+        for i in range(n)
+    ]
+    pd.DataFrame(rows).to_csv(folder / "trial_intervals.csv", index=False)
+    ranks = pd.read_csv(folder / "trials.csv")
+    extra = pd.DataFrame({"run": ["scheme 2"], "test": [3], "best_fitness": [60.0]})
+    pd.concat([ranks, extra]).to_csv(folder / "trials.csv", index=False)
+    cfg = TransportStageConfig(
+        motion={
+            "trial_intervals_csv": str(folder / "trial_intervals.csv"),
+            "lifted_trial": "median",
+        }
+    )
+    x, source = median_trial(cfg)
+    # scheme 2 won (60); its fitnesses 60 (test 3), 70 (test 2), 85 (test 1): the median is test 2
+    assert x == pytest.approx([0.2 + 0.03] * n)
+    assert "scheme 2" in source and "test 2 of 3" in source
+
+
+def test_a_median_trial_needs_the_trials():
+    with pytest.raises(ValidationError, match="picks one of trial_intervals_csv's trials"):
+        MotionConfig(lifted_trial="median")
