@@ -165,7 +165,9 @@ def median_trial(cfg: TransportStageConfig) -> tuple[np.ndarray, str]:
         df = pd.read_csv(ranks)
         df["best_fitness"] = pd.to_numeric(df["best_fitness"])
     except (OSError, ValueError, KeyError, pd.errors.ParserError):
-        raise ConfigError(str(ranks), FIELD, "cannot rank the trials (optimize's trials.csv)")
+        raise ConfigError(
+            str(ranks), FIELD, "cannot rank the trials (optimize's trials.csv)"
+        ) from None
     df = df[df["run"].isin({run for run, _, _ in trials})]
     if df.empty:
         raise ConfigError(str(ranks), FIELD, "ranks none of trial_intervals_csv's trials")
