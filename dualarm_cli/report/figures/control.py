@@ -131,7 +131,8 @@ def robustness_figure(
     cases = list(dict.fromkeys(table["case"]))
     runs = list(dict.fromkeys(table["run"]))
     labels = labels or {}
-    fig, ax = plt.subplots(figsize=(12, 4.8))
+    # wide enough that two neighbouring stopped bars' 8 pt labels do not overlap
+    fig, ax = plt.subplots(figsize=(max(12.0, 1.6 * len(cases)), 5.2))
     width = 0.8 / len(runs)
     for i, run in enumerate(runs):
         sub = table[table["run"] == run].set_index("case").reindex(cases)
@@ -144,8 +145,9 @@ def robustness_figure(
             if isinstance(status, str) and status != "ok":
                 bar.set_hatch("//")
                 # the bar is the error up to the stop: name the stop inside it
+                text = str(stop).replace("barrier exit", "barrier").replace("joint limit", "limit")
                 ax.annotate(
-                    str(stop).replace("barrier exit", "barrier").replace("joint limit", "limit"),
+                    text.replace(" at t = ", " ").replace(" (joint ", ", j").rstrip(")"),
                     (bar.get_x() + bar.get_width() / 2, bar.get_height()),
                     xytext=(0, -3),
                     textcoords="offset points",
@@ -158,7 +160,14 @@ def robustness_figure(
             if margin < 0:
                 bar.set_edgecolor("red")
                 bar.set_linewidth(1.5)
-    ax.set_xticks(np.arange(len(cases)) + 0.4 - width / 2, cases, rotation=15)
+    names = [c.replace("plant_", "plant: ") for c in cases]  # a plant that is not the model
+    ax.set_xticks(
+        np.arange(len(cases)) + 0.4 - width / 2,
+        names,
+        rotation=20,
+        ha="right",
+        rotation_mode="anchor",
+    )
     ax.set(
         yscale="log",
         ylabel="max |e1| over joints [rad]",
