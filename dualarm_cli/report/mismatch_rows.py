@@ -17,7 +17,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-PROPOSED, E1_BOUND_RAD = "blf", 0.004
+PROPOSED, FAIR_PID, E1_BOUND_RAD = "blf", "blf_fair_pid", 0.004
 CONTROL_DOCS = "docs/control.md#11-a-plant-that-is-not-the-model"
 TRANSPORT_DOCS = "docs/transport.md#12-a-plant-that-is-not-the-model"
 
@@ -43,6 +43,9 @@ def control_mismatch_rows(root: Path, verdict) -> list:
         law = runs.get(PROPOSED) or {}
         held = law.get("outcome") == "ok" and (law.get("min_barrier_margin_rad") or 0) > 0
         errors = ", ".join(f"{n} {_fmt(r.get('max_abs_e1_rad'))}" for n, r in runs.items())
+        pid = (runs.get(FAIR_PID) or {}).get("max_abs_e1_rad")
+        if law.get("max_abs_e1_rad") is not None and pid:
+            errors += f"; the law's {float(law['max_abs_e1_rad']) / pid:.2g}× the fair PID's"
         rows.append(
             verdict(
                 f"beyond: the proposed law holds its barrier on a plant that is not its model "
