@@ -56,7 +56,7 @@ robustness:
     q_std_rad: 0.0005
     dq_std_rad_s: 0.02
   mismatch:                # the plant differs from the controllers' model (docs/control.md)
-    enabled: true
+    enabled: false         # switched on by the reproduce profiles (experiments/profiles.yaml)
     runs: [blf, blf_fair_pid, pd, computed_torque]
     cases:
       - {name: links_plus_10pct, link_mass_scale: 1.1}   # link masses and inertias x 1.1

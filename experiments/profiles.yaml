@@ -5,7 +5,9 @@
 # readings.yaml), control, transport,
 # fastest (transport_fastest.yaml: the gradient optimizer's motion lifted).
 full:
+  control: ["robustness.mismatch.enabled=true"]   # a plant that is not the model
   transport:
+    - "mismatch.enabled=true"   # the lift on a plant that is not the model
     - "motion.intervals_csv={results}/optimize/table2/best_intervals.csv"
     # the proposed run also lifted on every trial of Table 2: claims over the trials
     - "motion.trial_intervals_csv={results}/optimize/table2/trial_intervals.csv"
@@ -27,12 +29,12 @@ ci:                       # the same pipeline, smaller: a few minutes; CI compar
   control:                # the plant-mismatch cases for two runs only (a few seconds)
     - "simulation.duration_s=7"
     - "robustness.disturbance.step_time_s=3"
+    - "robustness.mismatch.enabled=true"
     - "robustness.mismatch.runs=[blf, blf_fair_pid]"
   transport:
     - "motion.hold_after_s=1"
     - "render.animation=false"
     - "render.strip_frames=3"
-    - "mismatch.enabled=false"   # the lift on a mismatched plant: full profile only
     # frozen input: the reference's best GA intervals, not this run's (a GA trial forks on
     # any last bit of another machine; the simulations then compare tightly)
     - "motion.intervals_csv={reference}/optimize/table2/best_intervals.csv"

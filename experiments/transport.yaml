@@ -66,7 +66,8 @@ runs:                                   # box_model: none | half_at_grasp | half
 proposed_run: blf                       # Figure 10 (a)-(f)
 baseline_run: pd                        # figure_10_pd
 mismatch:                               # the plant differs from every controller's model
-  enabled: true                         # (docs/transport.md §9); the estimate under each
+  enabled: false                        # (docs/transport.md §12); the full profile switches
+                                        # it on; the weighed box's estimate under each
   runs: [blf, blf_fair_pid, pd, computed_torque, blf_fair_box_estimated]
   cases:
     - {name: links_plus_10pct, link_mass_scale: 1.1}     # link masses and inertias x 1.1

@@ -101,7 +101,11 @@ def _default_cases() -> list[MismatchCaseConfig]:
 class MismatchConfig(StrictModel):
     """The plant-mismatch cases and the runs they are run for."""
 
-    enabled: bool = True
+    enabled: bool = Field(
+        False,
+        description="Run the cases (the reproduce profiles switch them on: a stage run alone "
+        "stays as long as before).",
+    )
     runs: list[RunName] = Field(
         ["blf", "blf_fair_pid", "pd", "computed_torque"],
         min_length=1,

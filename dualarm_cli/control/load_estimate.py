@@ -67,17 +67,17 @@ class EstimatorTiming:
     """
 
     lift_start_s: float = 0.1
-    lift_s: float = 0.4
-    lift_height_m: float = 0.006
+    lift_s: float = 0.6
+    lift_height_m: float = 0.0015
     integral_rate_rad_s: float = 6.0
-    measure_start_s: float = 2.4
-    measure_s: float = 0.5
-    feed_s: float = 0.7
-    force_rate_n_s: float = 0.0
+    measure_start_s: float = 2.8
+    measure_s: float = 0.4
+    feed_s: float = 0.6
+    force_rate_n_s: float = 30.0
     lift_detect_m: float = 2e-4
     offset_fade_start_s: float = 4.0
     offset_fade_s: float = 1.0
-    load_feedforward: str = "gravity"
+    load_feedforward: str = "dynamics"
 
     @property
     def end_s(self) -> float:

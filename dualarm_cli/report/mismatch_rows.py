@@ -17,7 +17,10 @@ import json
 from pathlib import Path
 from typing import Any
 
-PROPOSED, FAIR_PID, E1_BOUND_RAD = "blf", "blf_fair_pid", 0.004
+from dualarm_cli import paper
+
+PROPOSED, FAIR_PID = "blf", "blf_fair_pid"
+E1_BOUND_RAD = paper.TRANSPORT.max_position_error_rad
 CONTROL_DOCS = "docs/control.md#11-a-plant-that-is-not-the-model"
 TRANSPORT_DOCS = "docs/transport.md#12-a-plant-that-is-not-the-model"
 
@@ -77,8 +80,8 @@ def transport_mismatch_rows(root: Path, verdict) -> list:
         holds = "yes" if PROPOSED in within else ("partly" if within else "no")
         rows.append(
             verdict(
-                f"beyond: the 10 kg lift within 0.004 rad on a plant that is not the model "
-                f"({case})",
+                "beyond: the 10 kg lift within the paper's max |e1| on a plant that is not "
+                f"the model ({case})",
                 "—",
                 ours + ("; " + "; ".join(weighed) if weighed else ""),
                 holds if lift else "—",

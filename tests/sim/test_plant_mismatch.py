@@ -32,7 +32,11 @@ class CapturedError(Exception):
 
 def _capture_run_case(case_name: str, run_name: str = "pd"):
     """Runs the control stage's run_case up to the simulation; returns (model, task, setup)."""
-    cfg = load_config(ControlStageConfig, EXPERIMENT, ["simulation.duration_s=0.05"])
+    cfg = load_config(
+        ControlStageConfig,
+        EXPERIMENT,
+        ["simulation.duration_s=0.05", "robustness.mismatch.enabled=true"],
+    )
     setup = control_run.prepare(cfg)
     run = next(r for r in cfg.all_runs if r.name == run_name)
     seen = {}
@@ -175,17 +179,19 @@ def test_mismatch_config_validators():
     with pytest.raises(ValidationError, match="at least 1"):
         MismatchConfig(runs=[])
     with pytest.raises(ValidationError, match="not runs"):
-        ControlStageConfig(robustness={"mismatch": {"runs": ["nope"]}})
+        ControlStageConfig(robustness={"mismatch": {"enabled": True, "runs": ["nope"]}})
+    ControlStageConfig(robustness={"mismatch": {"runs": ["nope"]}})  # off: not checked
 
 
 def test_control_stage_skips_torque_sensor_only_cases():
     cfg = ControlStageConfig(
         robustness={
             "mismatch": {
+                "enabled": True,
                 "cases": [
                     {"name": "s", "torque_noise_std_nm": 1.0},
                     {"name": "d", "delay_steps": 1},
-                ]
+                ],
             }
         }
     )
@@ -198,7 +204,11 @@ def test_control_stage_skips_torque_sensor_only_cases():
 
 @pytest.mark.slow
 def test_mismatched_run_completes_and_differs():
-    cfg = load_config(ControlStageConfig, EXPERIMENT, ["simulation.duration_s=1"])
+    cfg = load_config(
+        ControlStageConfig,
+        EXPERIMENT,
+        ["simulation.duration_s=1", "robustness.mismatch.enabled=true"],
+    )
     setup = control_run.prepare(cfg)
     run = next(r for r in cfg.all_runs if r.name == "pd")
     nominal = control_run.run_case(setup, run, Case("nominal"))
