@@ -204,6 +204,7 @@ def transport_rows(root: Path) -> list[Verdict]:
         "mean_abs_e2_rad_s": t.mean_velocity_error_rad_s,
     }
     over = s.get("over_trials") or {}
+    which = "median trial" if "median trial" in str(s.get("intervals_source")) else "best trial"
     rows = []
     for arm in ("left", "right"):
         for key, name, bound in bounds:
@@ -220,7 +221,7 @@ def transport_rows(root: Path) -> list[Verdict]:
                 value = float(hit["ours"])
                 # near the bound, digits enough that 0.0039996 does not print as 0.004
                 near = near_bound(value, limits[key])
-                notes = (["best trial"] if trials else []) + (
+                notes = ([which] if trials else []) + (
                     [f"within {NEAR:.0%} of the bound"] if near else []
                 )
                 ours = (fmt_beside(value, limits[key]) if near else _fmt(value, 3)) + (
