@@ -5,10 +5,18 @@
 # readings.yaml), control, transport,
 # fastest (transport_fastest.yaml: the gradient optimizer's motion lifted).
 full:
+  control: ["robustness.mismatch.enabled=true"]   # a plant that is not the model
   transport:
+    - "mismatch.enabled=true"   # the lift on a plant that is not the model
     - "motion.intervals_csv={results}/optimize/table2/best_intervals.csv"
     # the proposed run also lifted on every trial of Table 2: claims over the trials
     - "motion.trial_intervals_csv={results}/optimize/table2/trial_intervals.csv"
+    # ... and on the gradient optimum; the claims counted over the winning scheme's trials
+    # and the gradient optimum (motion.counted_trials: best_scheme)
+    - "motion.gradient_intervals_csv={results}/optimize/table2/gradient_intervals.csv"
+    # the main lift (every run, Figures 9-10, the tables) on the winning scheme's median
+    # trial by fitness, not its best: one trial's figures, not the luckiest one's
+    - "motion.lifted_trial=median"
   fastest: ["motion.intervals_csv={results}/optimize/table2/gradient_intervals.csv"]
 ci:                       # the same pipeline, smaller: a few minutes; CI compares its tables
   # the peers at a fixed small budget (not the GA's), the front over 6 jerk weights at 500
@@ -22,7 +30,11 @@ ci:                       # the same pipeline, smaller: a few minutes; CI compar
     - "sweep.axes.optimizer.scheme=[1]"
     - "experiment.trials=2"
     - "optimizer.generations=20"
-  control: ["simulation.duration_s=7", "robustness.disturbance.step_time_s=3"]
+  control:                # the plant-mismatch cases for two runs only (a few seconds)
+    - "simulation.duration_s=7"
+    - "robustness.disturbance.step_time_s=3"
+    - "robustness.mismatch.enabled=true"
+    - "robustness.mismatch.runs=[blf, blf_fair_pid]"
   transport:
     - "motion.hold_after_s=1"
     - "render.animation=false"

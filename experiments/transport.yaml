@@ -31,13 +31,18 @@ box:
   load_ramp_start_s: 1.0                # the controllers take up their share of the box
   load_ramp_s: 2.0                      # smoothly from 1 s to 3 s; the lift starts at 4 s
   estimate:                             # box_model: estimated (mass unknown to the controllers)
-    lift_start_s: 0.1                   # raise both flanges 6 mm off the support, with a
-    lift_s: 0.4                         # vertical integral force that takes up the load ...
-    lift_height_m: 0.006
+    lift_start_s: 0.1                   # a vertical force at each flange ramps up at
+    force_rate_n_s: 30.0                # 30 N/s, the reference held, until a flange rises
+    lift_detect_m: 0.0002               # 0.2 mm (the box is off its support); then the
+    lift_s: 0.6                         # reference rises 1.5 mm over 0.6 s and a vertical
+    lift_height_m: 0.0015               # integral force holds it ...
     integral_rate_rad_s: 6.0
-    measure_start_s: 2.4                # ... weigh it from the mean torques (least squares) ...
-    measure_s: 0.5
-    feed_s: 0.7                         # ... and hand it to the gravity model by 3.6 s
+    measure_start_s: 2.8                # ... weigh it from the mean torques (least squares) ...
+    measure_s: 0.4
+    feed_s: 0.6                         # ... and hand it to the model by 3.8 s: its gravity
+    load_feedforward: dynamics          # and inertial torques along the reference
+    offset_fade_start_s: 4.0            # the 1.5 mm offset is lowered during the lift's
+    offset_fade_s: 1.0                  # first second (part of the reference, not an error)
 runs:                                   # box_model: none | half_at_grasp | half_at_centre | estimated
   - {name: blf, controller: blf, box_model: half_at_grasp,
      label: "proposed (BLF-PD), half box"}
@@ -51,12 +56,28 @@ runs:                                   # box_model: none | half_at_grasp | half
      required: false, label: "proposed at PD's linear gains, box unknown"}
   - {name: blf_fair_box_estimated, controller: blf, gains: fair, box_model: estimated,
      required: false, label: "proposed at PD's linear gains, box weighed"}
+  - {name: blf_fair_pid, controller: blf, gains: fair, blf_terms: adaptive_only,
+     box_model: half_at_grasp, required: false,
+     label: "PID: the PD's gains + the law's leaky integral, half box"}
   - {name: pd_box_unknown, controller: pd, box_model: none, required: false,
      label: "PD, box unknown"}
   - {name: computed_torque, controller: computed_torque, box_model: half_at_grasp,
      required: false, label: "computed torque, half box"}
 proposed_run: blf                       # Figure 10 (a)-(f)
 baseline_run: pd                        # figure_10_pd
+mismatch:                               # the plant differs from every controller's model
+  enabled: false                        # (docs/transport.md §12); the full profile switches
+                                        # it on; the weighed box's estimate under each
+  runs: [blf, blf_fair_pid, pd, computed_torque, blf_fair_box_estimated]
+  cases:
+    - {name: links_plus_10pct, link_mass_scale: 1.1}     # link masses and inertias x 1.1
+    - {name: links_minus_10pct, link_mass_scale: 0.9}
+    - {name: joint_friction,                              # Coulomb and viscous, plant only
+       coulomb_friction_nm: [2.0, 2.0, 1.0, 1.0, 0.5, 0.2, 0.2],
+       viscous_damping_nms_rad: [2.0, 2.0, 1.0, 1.0, 0.5, 0.2, 0.2]}
+    - {name: delay_1_step, delay_steps: 1}                # 1 kHz, torque one step late
+    - {name: torque_sensor,                               # what the weighing reads
+       torque_bias_nm: [0.5, 0.5, 0.3, 0.3, 0.2, 0.1, 0.1], torque_noise_std_nm: 0.5}
 render:                                 # Figure 9 and transport.gif (MUJOCO_GL=egl)
   enabled: true
   strip_frames: 6

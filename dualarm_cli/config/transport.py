@@ -26,6 +26,8 @@ from dualarm_cli.config.common import (
     check_runs,
 )
 from dualarm_cli.config.control import BoundsConfig, ControllersConfig
+from dualarm_cli.config.estimator import EstimatorConfig
+from dualarm_cli.config.mismatch import MismatchConfig
 from dualarm_cli.config.optimize import OptimizerConfig
 from dualarm_cli.config.plan import PlannerConfig
 from dualarm_cli.config.robot import RobotConfig
@@ -53,6 +55,24 @@ class MotionConfig(StrictModel):
         description="CSV of every GA trial's intervals, columns run, test, index, interval_s "
         "(as 'optimize' writes trial_intervals.csv): the proposed run is also lifted on each "
         "trial and its claims reported over the trials (over_trials.csv); null: not done.",
+    )
+    gradient_intervals_csv: str | None = Field(
+        None,
+        description="CSV with an 'interval_s' column of the gradient optimizer's intervals "
+        "(as 'optimize' writes gradient_intervals.csv): lifted beside the GA trials (run "
+        "'gradient') and counted with them; null: not lifted.",
+    )
+    lifted_trial: Literal["intervals_csv", "median"] = Field(
+        "intervals_csv",
+        description="The main lift (every run, Figures 9–10, the tables): intervals_csv's "
+        "intervals, or 'median': the trial of median fitness among the winning scheme's "
+        "trials of trial_intervals_csv (optimize's trials.csv beside it ranks them).",
+    )
+    counted_trials: Literal["best_scheme", "all"] = Field(
+        "best_scheme",
+        description="Which lifts over_trials' 'holds in k of n' counts: the trials of the "
+        "scheme whose trial won (optimize's summary.json beside trial_intervals_csv names "
+        "it) and the gradient optimum, or every trial lifted.",
     )
     master_csv: str | None = Field(
         None,
@@ -91,7 +111,8 @@ class MotionConfig(StrictModel):
 
     @model_validator(mode="after")
     def _csv_name(self) -> MotionConfig:
-        for field in ("intervals_csv", "master_csv", "trial_intervals_csv"):
+        csvs = ("intervals_csv", "master_csv", "trial_intervals_csv", "gradient_intervals_csv")
+        for field in csvs:
             value = getattr(self, field)
             if value is not None and not value.endswith(".csv"):
                 raise ValueError(f"{field} must name a .csv file, got {value!r}")
@@ -100,6 +121,19 @@ class MotionConfig(StrictModel):
                 "set either intervals_csv or master_csv (the other to null)",
                 "intervals_csv",
                 "master_csv",
+            )
+        if self.gradient_intervals_csv is not None and self.trial_intervals_csv is None:
+            raise CrossFieldError(
+                "gradient_intervals_csv is lifted beside the GA trials; set "
+                "trial_intervals_csv too",
+                "gradient_intervals_csv",
+                "trial_intervals_csv",
+            )
+        if self.lifted_trial == "median" and self.trial_intervals_csv is None:
+            raise CrossFieldError(
+                "lifted_trial 'median' picks one of trial_intervals_csv's trials; set it",
+                "lifted_trial",
+                "trial_intervals_csv",
             )
         if self.master_csv is not None and self.trial_intervals_csv is not None:
             raise CrossFieldError(
@@ -163,44 +197,6 @@ class GraspConfig(StrictModel):
         if width <= 0:
             raise ValueError("weld_solimp width must be > 0 m")
         return self
-
-
-class EstimatorConfig(StrictModel):
-    """``box_model: estimated``: the arms weigh the box during the hold, then model it
-    (:mod:`dualarm_cli.control.load_estimate`); the box's mass is known to no controller."""
-
-    lift_start_s: float = Field(0.1, ge=0, le=600, description="Lift-off ramp starts [s].")
-    lift_s: float = Field(0.4, gt=0, le=60, description="Duration of the lift-off ramp [s].")
-    lift_height_m: float = Field(
-        0.006, gt=0, le=0.05, description="Flange rise while weighing [m]."
-    )
-    integral_rate_rad_s: float = Field(
-        6.0, gt=0, le=20, description="ω_i of the weighing's integral k_I = K_zz ω_i [rad/s]."
-    )
-    measure_start_s: float = Field(2.4, ge=0, le=600, description="Torques averaged from [s].")
-    measure_s: float = Field(0.5, gt=0, le=60, description="Averaging window [s].")
-    feed_s: float = Field(0.7, gt=0, le=60, description="Hand-over to the model [s].")
-
-    @model_validator(mode="after")
-    def _ordered(self) -> EstimatorConfig:
-        if self.lift_start_s + self.lift_s > self.measure_start_s:
-            raise CrossFieldError(
-                f"the weighing starts at measure_start_s = {self.measure_start_s:g} s, before "
-                f"the lift-off ramp ends at {self.lift_start_s + self.lift_s:g} s",
-                "measure_start_s",
-                "lift_start_s",
-                "lift_s",
-            )
-        return self
-
-    @property
-    def end_s(self) -> float:
-        return self.measure_start_s + self.measure_s + self.feed_s
-
-    def to_timing(self):
-        from dualarm_cli.control.load_estimate import EstimatorTiming
-
-        return EstimatorTiming(**self.model_dump())
 
 
 class BoxConfig(StrictModel):
@@ -296,6 +292,14 @@ def _default_runs() -> list[TransportRunConfig]:
             label="proposed at PD's linear gains, box weighed",
         ),
         TransportRunConfig(
+            name="blf_fair_pid",
+            controller="blf",
+            gains="fair",
+            blf_terms="adaptive_only",
+            required=False,
+            label="PID: the PD's gains + the law's leaky integral, half box",
+        ),
+        TransportRunConfig(
             name="pd_box_unknown",
             controller="pd",
             box_model="none",
@@ -333,7 +337,15 @@ class TransportStageConfig(StrictModel):
     proposed_run: RunName = Field("blf", description="Figure 10 (a)–(f); must be a blf run.")
     baseline_run: RunName | None = Field("pd", description="Figure 10 (a)–(f) of the baseline.")
     render: RenderConfig = RenderConfig()
-    seed: int = Field(0, ge=0, le=2**63 - 1, description="Seed of an on-the-spot optimization.")
+    mismatch: MismatchConfig = MismatchConfig(
+        runs=["blf", "blf_fair_pid", "pd", "computed_torque", "blf_fair_box_estimated"]
+    )
+    seed: int = Field(
+        0,
+        ge=0,
+        le=2**63 - 1,
+        description="Seed of an on-the-spot optimization and of the torque sensor's noise.",
+    )
 
     @property
     def all_runs(self) -> list[TransportRunConfig]:
@@ -348,6 +360,7 @@ class TransportStageConfig(StrictModel):
             "render.run": self.render.run,
         }
         check_proposed(check_runs(self.all_runs, refs), self.proposed_run)
+        self.mismatch.check_runs([r.name for r in self.all_runs], "mismatch")
         check_fair_gains(self.all_runs, self.controllers.pd.tuning)
         ramp_end = self.box.load_ramp_start_s + self.box.load_ramp_s
         if ramp_end > self.motion.hold_before_s + 1e-12:

@@ -18,6 +18,7 @@ from typing import Any
 import pandas as pd
 
 from dualarm_cli import paper
+from dualarm_cli.report.mismatch_rows import control_mismatch_rows, transport_mismatch_rows
 from dualarm_cli.report.verdict_rows import MISSING, Verdict, _csv, _fmt, _json
 
 #: A median within this factor of the paper's (lower is better) holds; within PARTLY, partly.
@@ -140,7 +141,9 @@ def _over_trials(best: str, trials: dict[str, Any]) -> tuple[str, str]:
     k, n = int(trials["holds"]), int(trials["trials"])
     span = f"{_fmt(trials['min'], 3)}–{_fmt(trials['max'], 3)}"
     holds = "yes" if k == n else ("no" if k == 0 else PARTLY_WORD)
-    return f"{best}; holds in {k} of {n} trials, {span}", holds
+    runs = trials.get("runs")
+    which = f" ({' + '.join(runs)})" if runs else ""
+    return f"{best}; holds in {k} of {n} trials{which}, {span}", holds
 
 
 def transport_rows(root: Path) -> list[Verdict]:
@@ -161,6 +164,7 @@ def transport_rows(root: Path) -> list[Verdict]:
         "mean_abs_e2_rad_s": t.mean_velocity_error_rad_s,
     }
     over = s.get("over_trials") or {}
+    which = "median trial" if "median trial" in str(s.get("intervals_source")) else "best trial"
     rows = []
     for arm in ("left", "right"):
         for key, name, bound in bounds:
@@ -177,7 +181,7 @@ def transport_rows(root: Path) -> list[Verdict]:
                 value = float(hit["ours"])
                 # near the bound, digits enough that 0.0039996 does not print as 0.004
                 near = near_bound(value, limits[key])
-                notes = (["best trial"] if trials else []) + (
+                notes = ([which] if trials else []) + (
                     [f"within {NEAR:.0%} of the bound"] if near else []
                 )
                 ours = (fmt_beside(value, limits[key]) if near else _fmt(value, 3)) + (
@@ -341,6 +345,8 @@ def verdicts(root: Path) -> list[Verdict]:
         *transport_rows(root),
         *speed_rows(root),
         *beyond_rows(root),
+        *control_mismatch_rows(root, Verdict),
+        *transport_mismatch_rows(root, Verdict),
     ]
 
 

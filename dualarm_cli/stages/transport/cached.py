@@ -22,7 +22,7 @@ from dualarm_cli.stages import controllers
 from dualarm_cli.stages.transport.types import RunOutcome
 
 #: Config fields that choose, label or draw runs, or name the intervals' files.
-NOT_IN_KEY = {"runs", "extra_runs", "proposed_run", "baseline_run", "render", "seed"}
+NOT_IN_KEY = {"runs", "extra_runs", "proposed_run", "baseline_run", "render", "seed", "mismatch"}
 #: The module whose imports within the package are the code a lift runs.
 SIMULATE_MODULE = "dualarm_cli.stages.transport.simulate"
 
@@ -31,6 +31,7 @@ def run_keys(
     cfg: TransportStageConfig,
     lifts: list[tuple[np.ndarray, TransportRunConfig]],
     stage: str,
+    extra: dict[str, Any] | None = None,
 ) -> list[CacheKey]:
     """Keys of lifts, each ``(master's intervals [s] (n,), run)``, of one config.
 
@@ -38,7 +39,13 @@ def run_keys(
     config's part of the key and the model file's digest are the same for every lift.
     """
     config = cfg.model_dump(mode="json", exclude=NOT_IN_KEY)
-    for name in ("intervals_csv", "trial_intervals_csv", "optimize_trials"):
+    for name in (
+        "intervals_csv",
+        "trial_intervals_csv",
+        "gradient_intervals_csv",
+        "counted_trials",
+        "optimize_trials",
+    ):
         config["motion"].pop(name, None)
     # the intervals decide the motion; how they were found (on the spot) does not
     config.pop("optimizer", None)
@@ -50,6 +57,7 @@ def run_keys(
             "run": run.model_dump(mode="json", exclude={"label", "required"}),
             "intervals_s": [float(h) for h in np.asarray(intervals_s, float)],
             "model_file": model,
+            **(extra or {}),
         }
         sources = (SIMULATE_MODULE, *controllers.controller_modules([run]))
         keys.append(make_key(stage, task, None, sources))
@@ -85,3 +93,32 @@ def rows_problem(rows: Any) -> str | None:
     if not isinstance(rows, list) or not all(isinstance(r, dict) for r in rows):
         return "not a list of rows"
     return None
+
+
+def cached_rows(
+    cache: ResultCache | None,
+    keys: list[CacheKey],
+    items: list,
+    lift,
+    shared,
+    jobs: int,
+    scheduler: str | None = None,
+):
+    """Claim rows of every item: read from ``cache`` under ``keys`` when stored, else
+    ``lift(shared, item)`` in ``jobs`` processes or on the Dask cluster at ``scheduler``
+    (each stored as it finishes); in item order.
+    """
+    from dualarm_cli.runtime.pool import map_shared
+
+    rows: list[list[dict] | None] = [None] * len(items)
+    for i, key in enumerate(keys):
+        rows[i] = cache.load(key, list, rows_problem)
+    todo = [i for i, r in enumerate(rows) if r is None]
+
+    def finished(j: int, batch: list[dict]) -> None:
+        rows[todo[j]] = batch
+        if cache is not None:
+            cache.store(keys[todo[j]], batch)
+
+    map_shared(lift, shared, [items[i] for i in todo], jobs, finished, scheduler)
+    return [r for batch in rows for r in batch]

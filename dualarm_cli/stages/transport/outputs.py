@@ -21,7 +21,9 @@ from dualarm_cli.report.figures.drawing import FigureTask, draw_figure
 from dualarm_cli.runtime import files
 from dualarm_cli.runtime.pool import result, shared_pool
 from dualarm_cli.stages.transport import tables
+from dualarm_cli.stages.transport.mismatch import summarize as summarize_mismatch
 from dualarm_cli.stages.transport.simulate import scene_for
+from dualarm_cli.stages.transport.trials import counted_runs
 from dualarm_cli.stages.transport.trials import summarize as summarize_trials
 from dualarm_cli.stages.transport.types import TransportResult
 from dualarm_cli.stages.transport.verdicts import verdicts
@@ -113,7 +115,9 @@ def _figure_tasks(res: TransportResult, labels: dict[str, str]) -> list[FigureTa
     for name, fig_name in twins:
         out = res.outcomes[name]
         release = figs.support_release_s(out.trace)
-        args = (out.t, errs[name], labels[name], motion, ylims, load, release)
+        # the master's intervals: which trial's lift this one figure shows
+        label = f"{labels[name]}\nmaster: {setup.timing.source}"
+        args = (out.t, errs[name], label, motion, ylims, load, release)
         tasks.append(FigureTask(fig_name, figs.figure_10, args))
     shown = [n for n in (cfg.proposed_run, cfg.baseline_run) if n is not None]
     paths = {labels[n]: tables.flange_paths(setup, res.outcomes[n]) for n in shown}
@@ -137,7 +141,8 @@ def _finish_rendering(run_dir, res: TransportResult, batches: list, strip_t: lis
         return strip
     run = res.outcomes[cfg.render_run].run
     files.save_figure_files(
-        figure_9(strip, strip_t, run.label or run.name), *run_dir.figure_paths("figure_9")
+        figure_9(strip, strip_t, f"{run.label or run.name}\nmaster: {res.setup.timing.source}"),
+        *run_dir.figure_paths("figure_9"),
     )
     failed = [b for b in gif if isinstance(b, str)]
     if failed:
@@ -186,7 +191,12 @@ def write_outputs(run_dir, res: TransportResult, jobs: int = 1) -> dict:
         summary.update(verdicts(setup, res.outcomes))
         if res.over_trials is not None:
             run_dir.write_table("over_trials", res.over_trials, floatfmt=".4g")
-            summary["over_trials"] = summarize_trials(res.over_trials)
+            summary["over_trials"] = summarize_trials(
+                res.over_trials, counted_runs(cfg, res.over_trials)
+            )
+        if res.mismatch is not None:
+            run_dir.write_table("mismatch", res.mismatch, floatfmt=".4g")
+            summary["plant_mismatch"] = summarize_mismatch(res.mismatch)
         run_dir.write_json("summary.json", summary)
         for future in drawn:
             result(future)

@@ -11,6 +11,7 @@ reported as "holds in k of N trials" with its range (``over_trials.csv``, ``summ
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 from typing import Any
 
@@ -20,16 +21,19 @@ import pandas as pd
 from dualarm_cli.config.transport import TransportStageConfig
 from dualarm_cli.errors import ConfigError
 from dualarm_cli.runtime.cache import ResultCache
-from dualarm_cli.runtime.pool import map_shared
 from dualarm_cli.sim.dual_scene import SIDES
-from dualarm_cli.stages.transport.cached import rows_problem, run_keys
+from dualarm_cli.stages.transport.cached import cached_rows, run_keys
 from dualarm_cli.stages.transport.tables import PAPER_CLAIMS, arm_metrics, meets
 from dualarm_cli.stages.transport.types import TransportSetup
+
+log = logging.getLogger(__name__)
 
 FIELD = "motion.trial_intervals_csv"
 #: Largest file read [bytes]: 100 trials × 50 intervals is ≈ 0.2 MB.
 MAX_BYTES = 8 << 20
 COLUMNS = ("run", "test", "index", "interval_s")
+#: The run label of the gradient optimum's lift among the trials.
+GRADIENT = "gradient"
 
 
 def read_trial_intervals(path: str, n: int) -> list[tuple[str, int, np.ndarray]]:
@@ -130,29 +134,84 @@ def lift_over_trials(
     if path is None:
         return pd.DataFrame(columns=["run", "test", "arm", "quantity", "ours", "met", "status"])
     trials = read_trial_intervals(path, cfg.planner.n_steps)
+    if cfg.motion.gradient_intervals_csv is not None:  # the gradient optimum, as one trial
+        from dualarm_cli.stages.transport.run import read_intervals
+
+        grad = read_intervals(cfg.motion.gradient_intervals_csv, cfg.planner.n_steps)
+        trials.append((GRADIENT, 1, grad))
     run_cfg = next(r for r in cfg.all_runs if r.name == cfg.proposed_run)
     keys = (
         run_keys(cfg, [(x, run_cfg) for _, _, x in trials], "transport.trial")
         if cache is not None
         else []
     )
-    rows: list[list[dict] | None] = [None] * len(trials)
-    for i, key in enumerate(keys):
-        rows[i] = cache.load(key, list, rows_problem)
-    todo = [i for i, r in enumerate(rows) if r is None]
-
-    def finished(j: int, batch: list[dict]) -> None:
-        rows[todo[j]] = batch
-        if cache is not None:
-            cache.store(keys[todo[j]], batch)
-
-    map_shared(_lift, (setup, run_cfg), [trials[i] for i in todo], jobs, finished, scheduler)
-    return pd.DataFrame([r for batch in rows for r in batch])
+    rows = cached_rows(cache, keys, trials, _lift, (setup, run_cfg), jobs, scheduler)
+    return pd.DataFrame(rows)
 
 
-def summarize(table: pd.DataFrame) -> dict[str, dict[str, Any]]:
-    """Per ``arm/quantity``: trials, how many hold, and the range of the values."""
+def median_trial(cfg: TransportStageConfig) -> tuple[np.ndarray, str]:
+    """The winning scheme's trial of median fitness (``motion.lifted_trial: median``).
+
+    The scheme is that of the lowest ``best_fitness`` in optimize's ``trials.csv`` beside
+    ``trial_intervals_csv`` (among the runs that file holds); of an even number of trials
+    the better of the middle two.
+
+    Returns:
+        Its intervals [s] (n,) and where they come from (for the figures and tables).
+
+    Raises:
+        ConfigError: No ``trials.csv``, or none of its rows is a trial of the file.
+    """
+    path = cfg.motion.trial_intervals_csv
+    trials = read_trial_intervals(path, cfg.planner.n_steps)
+    ranks = Path(path).with_name("trials.csv")
+    try:
+        df = pd.read_csv(ranks)
+        df["best_fitness"] = pd.to_numeric(df["best_fitness"])
+    except (OSError, ValueError, KeyError, pd.errors.ParserError):
+        raise ConfigError(
+            str(ranks), FIELD, "cannot rank the trials (optimize's trials.csv)"
+        ) from None
+    df = df[df["run"].isin({run for run, _, _ in trials})]
+    if df.empty:
+        raise ConfigError(str(ranks), FIELD, "ranks none of trial_intervals_csv's trials")
+    scheme = df.loc[df["best_fitness"].idxmin(), "run"]
+    ranked = df[df["run"] == scheme].sort_values("best_fitness")
+    row = ranked.iloc[(len(ranked) - 1) // 2]
+    x = next(x for run, test, x in trials if run == scheme and test == int(row["test"]))
+    return x, (
+        f"the median trial of {scheme} by fitness: test {int(row['test'])} of "
+        f"{len(ranked)} ({path})"
+    )
+
+
+def counted_runs(cfg: TransportStageConfig, lifted: pd.DataFrame) -> list[str] | None:
+    """The runs of the trials a claim is counted over (``motion.counted_trials``), or
+    ``None`` for every trial: the scheme of the winning trial — the lowest
+    ``best_fitness`` of optimize's ``trials.csv`` beside ``trial_intervals_csv`` — and
+    the gradient optimum when it is lifted; among the runs ``lifted`` holds (GA trials,
+    not optimize's deterministic references). Without that file every trial counts (a
+    warning)."""
+    m = cfg.motion
+    if m.counted_trials == "all" or m.trial_intervals_csv is None:
+        return None
+    path = Path(m.trial_intervals_csv).with_name("trials.csv")
+    try:
+        df = pd.read_csv(path)
+        df = df[df["run"].isin(set(lifted["run"]))]
+        best = df.loc[pd.to_numeric(df["best_fitness"]).idxmin(), "run"]
+    except (OSError, ValueError, KeyError, TypeError, pd.errors.ParserError):
+        log.warning("%s names no winning trial: the claims count every trial", path)
+        return None
+    return [str(best)] + ([GRADIENT] if m.gradient_intervals_csv is not None else [])
+
+
+def summarize(table: pd.DataFrame, runs: list[str] | None = None) -> dict[str, dict[str, Any]]:
+    """Per ``arm/quantity``: trials, how many hold, and the range of the values — over the
+    rows of ``runs`` (the trials' run labels, :func:`counted_runs`), or every row."""
     out: dict[str, dict[str, Any]] = {}
+    if runs is not None:
+        table = table[table["run"].isin(runs)]
     if table.empty:
         return out
     for (arm, quantity), g in table.groupby(["arm", "quantity"], sort=False):
@@ -162,5 +221,6 @@ def summarize(table: pd.DataFrame) -> dict[str, dict[str, Any]]:
             "holds": int(g["met"].sum()),
             "min": round(float(np.nanmin(values)), 6) if np.isfinite(values).any() else None,
             "max": round(float(np.nanmax(values)), 6) if np.isfinite(values).any() else None,
+            "runs": list(dict.fromkeys(g["run"])),
         }
     return out
