@@ -1,33 +1,10 @@
-"""Example (b): scipy's differential evolution as an optimizer plugin.
+"""Example (b): scipy's differential evolution as an optimizer plugin (paper §5.2).
 
-Run it beside the paper's algorithms in Table 1, from the project folder::
-
-    dualarm optimize --config experiments/table1.yaml \
-        --set 'experiment.extra_runs=[{label: DE, algorithm: "examples.de_plugin:solve"}]'
-
-or with ``--config examples/table1_with_de.yaml``. Its rows land in ``table1.csv``, its
-curve in Figure 5 and its median in ``REPORT.md`` (``dualarm report``).
+The plugin ships with the package, :mod:`dualarm_cli.examples.de_plugin` (named
+``dualarm_cli.examples.de_plugin:solve`` from any folder); this file names it for the
+checkout (``examples.de_plugin:solve``), as ``table1_with_de.yaml`` used to.
 """
 
-from scipy.optimize import differential_evolution
+from dualarm_cli.examples.de_plugin import solve
 
-from dualarm_cli import SearchResult
-
-
-def solve(fitness, bounds, rng, budget, settings):
-    """The optimizer protocol: batched fitness, bounds, Generator, budget, settings."""
-    n, popsize = len(bounds.lower), int(settings.get("popsize", 15))
-    history = []
-    res = differential_evolution(
-        lambda x: fitness(x.T),  # vectorized: scipy passes (n, S), the fitness takes (S, n)
-        list(zip(bounds.lower, bounds.upper, strict=True)),
-        popsize=popsize,
-        maxiter=max(1, budget // (popsize * n) - 1),
-        vectorized=True,
-        updating="deferred",
-        polish=False,
-        tol=0.0,
-        seed=rng,
-        callback=lambda intermediate_result: history.append(intermediate_result.fun),
-    )
-    return SearchResult(res.x, res.fun, res.nfev, history_best=history or None)
+__all__ = ["solve"]

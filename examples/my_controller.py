@@ -1,34 +1,10 @@
 """Example (c): your own controller in the control stage's comparison (paper §4, §6).
 
-A plug-in controller is a factory ``make(context, settings)`` returning an object with
-``start(reference, bounds, dt)`` and ``torque(k, q, dq)`` (see
-:mod:`dualarm_cli.control.plugin`). This one is the stage's tuned PD plus a velocity
-feed-forward ``K_v θ̇d`` (it offsets the joints' viscous friction along the reference)
-and gravity. Run it beside the built-ins from the checkout's root::
-
-    dualarm control --config examples/my_controller.yaml
-
-(``controller: examples.my_controller:make`` in that file; ``settings: {kv: 2.0}`` is
-passed to :func:`make`).
+The controller ships with the package, :mod:`dualarm_cli.examples.my_controller` (named
+``dualarm_cli.examples.my_controller:make`` from any folder); this file names it for the
+checkout (``examples.my_controller:make``).
 """
 
-import numpy as np
+from dualarm_cli.examples.my_controller import FeedForwardPD, make
 
-
-class FeedForwardPD:
-    """τ = −K_p (θ − θd) − K_d (θ̇ − θ̇d) + K_v θ̇d + g(q)."""
-
-    def __init__(self, context, kv):
-        self.name, self.context, self.kv = context.run_name, context, np.full(context.dof, kv)
-
-    def start(self, reference, bounds, dt):
-        self.ref = reference
-
-    def torque(self, k, q, dq):
-        g, r = self.context.pd_gains, self.ref
-        tau = -g.kp * (q - r.q[k]) - g.kd * (dq - r.dq[k]) + self.kv * r.dq[k]
-        return tau + self.context.gravity_torque(q)
-
-
-def make(context, settings):
-    return FeedForwardPD(context, float(settings.get("kv", 0.0)))
+__all__ = ["FeedForwardPD", "make"]

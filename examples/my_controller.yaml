@@ -1,5 +1,6 @@
 # Example (c): the control stage's comparison with a user's own controller beside the
-# paper's (run from the checkout's root: dualarm control --config examples/my_controller.yaml).
+# paper's (run from the checkout's root: dualarm control --config examples/my_controller.yaml;
+# from any folder the same run is one --set extra_runs=[...], see docs/api.md).
 robot: ../configs/robot.yaml
 controllers: ../configs/controller.yaml
 simulation: ../configs/simulation.yaml
@@ -8,7 +9,7 @@ runs:
   - {name: blf, controller: blf, label: "proposed (BLF-PD) + g(q)"}
   - {name: computed_torque, controller: computed_torque, label: "computed torque"}
   - name: ff_pd                          # the plug-in: module:attribute of its factory
-    controller: examples.my_controller:make
+    controller: dualarm_cli.examples.my_controller:make
     settings: {kv: 2.0}                  # passed to make(context, settings)
     label: "my PD + velocity feed-forward"
 baseline_run: pd

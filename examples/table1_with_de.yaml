@@ -1,5 +1,5 @@
 # Table 1 of the paper (experiments/table1.yaml) plus scipy's differential evolution
-# (examples/de_plugin.py) as one more row. From the project folder:
+# (dualarm_cli/examples/de_plugin.py) as one more row. From the project folder:
 #   dualarm optimize --config examples/table1_with_de.yaml
 robot: ../configs/robot.yaml
 planner: ../configs/planner.yaml
@@ -15,7 +15,7 @@ experiment:
     - {label: ESGA, algorithm: esga}
     - {label: SGA, algorithm: sga}
   extra_runs:
-    - {label: DE (scipy), algorithm: "examples.de_plugin:solve", settings: {popsize: 15}}
+    - {label: DE (scipy), algorithm: "dualarm_cli.examples.de_plugin:solve", settings: {popsize: 15}}
 references:
   gradient: true
   cma: true

@@ -39,6 +39,15 @@ def data_root() -> Path:
     )
 
 
+def docs_dir() -> Path | None:
+    """The project's ``docs/`` pages: the wheel's copy, else the checkout's (``None``: neither,
+    e.g. a source tree without them)."""
+    for root in (PACKAGE_DIR / "_data", PACKAGE_DIR.parent):
+        if (root / "docs" / "api.md").is_file():
+            return root / "docs"
+    return None
+
+
 def experiments_dir() -> Path:
     """Folder of the default experiment files (and ``profiles.yaml``)."""
     return data_root() / "experiments"

@@ -13,7 +13,8 @@ A name resolves, in this order, to
 Every resolved object is checked before any work starts: it must be callable and accept
 the protocol's positional arguments (:data:`OPTIMIZER_ARGS`, :data:`CONTROLLER_ARGS`), and
 unless registered by name it must come neither from the standard library nor from the
-package's internals (only the registered built-ins are taken from there).
+package's internals (only the registered built-ins are taken from there, and the shipped
+examples of :mod:`dualarm_cli.examples`, which are plugins as a user writes them).
 A name that fails gives one :class:`~dualarm_cli.errors.PluginError` line naming the
 string and what was expected. The protocols themselves are documented in
 :mod:`dualarm_cli.optimize.protocol` and :mod:`dualarm_cli.control.plugin`.
@@ -34,6 +35,9 @@ from dualarm_cli.errors import PluginError
 
 OPTIMIZER_GROUP = "dualarm.optimizers"
 CONTROLLER_GROUP = "dualarm.controllers"
+#: Prefix of the package's own modules taken as plugins: the shipped examples, user code by
+#: design (a prefix, not a module name: the registry imports none of them).
+EXAMPLES_PREFIX = "dualarm_cli.examples."
 #: Positional arguments an optimizer receives (see :mod:`dualarm_cli.optimize.protocol`).
 OPTIMIZER_ARGS = ("fitness", "bounds", "rng", "budget", "settings")
 #: Positional arguments a controller factory receives (see :mod:`dualarm_cli.control.plugin`).
@@ -186,6 +190,8 @@ def _refuse_foreign(kind: str, spec: str, where: str | None) -> None:
         where: A module name or ``module:qualname`` (``None``: nothing to check).
     """
     if where is None or where in _builtin_targets():
+        return
+    if where.partition(":")[0].startswith(EXAMPLES_PREFIX):
         return
     top = where.partition(":")[0].split(".")[0]
     if top == "dualarm_cli":

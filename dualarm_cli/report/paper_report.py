@@ -328,13 +328,22 @@ def _with_source(root: Path, folder: str, text: str) -> str:
 
 
 def _docs_prefix(root: Path) -> str:
-    """Path from ``root`` to the project's docs/ (links of the verdict table)."""
+    """Prefix of the verdict table's ``docs/…`` links, so that they open where the report is
+    read: in a checkout the path from ``root`` to its ``docs/``'s parent (relative, so the
+    checkout may move); in an installed package the absolute path of the docs the wheel
+    carries (``dualarm_cli/_data/docs``, :func:`~dualarm_cli.config.resources.docs_dir`),
+    which a relative path into site-packages would lose when the results folder moves. The
+    project has no published address to link to instead."""
     import os
 
-    from dualarm_cli.config.resources import PACKAGE_DIR
+    from dualarm_cli.config.resources import PACKAGE_DIR, docs_dir
 
-    docs = PACKAGE_DIR.parent / "docs"
-    return os.path.relpath(docs.parent, root.resolve()) + "/" if docs.is_dir() else ""
+    docs = docs_dir()
+    if docs is None:
+        return ""
+    if docs == PACKAGE_DIR.parent / "docs":
+        return os.path.relpath(docs.parent, root.resolve()) + "/"
+    return str(docs.parent) + "/"
 
 
 def write_report(root: Path) -> Path:

@@ -1,9 +1,9 @@
-"""Examples (c) ``examples/my_controller.py`` and (d) ``examples/master_trajectory.py`` run
-as a user runs them (typer's runner, small settings)."""
+"""Examples (c) ``dualarm_cli/examples/my_controller.py`` and (d) ``master_trajectory.py``
+run as a user runs them (typer's runner, small settings)."""
 
 from __future__ import annotations
 
-import importlib.util
+import importlib
 import json
 from pathlib import Path
 
@@ -24,7 +24,7 @@ def _sets(items):
 
 @pytest.fixture
 def at_root(monkeypatch):
-    """The examples name their module as ``examples.…``: run from the checkout's root."""
+    """The YAML names the checkout's configs/ by relative paths: run from its root."""
     monkeypatch.chdir(ROOT)
 
 
@@ -68,10 +68,7 @@ def test_c_my_controller_is_in_the_control_tables_and_figures(tmp_path, at_root,
 
 
 def _example(name):
-    spec = importlib.util.spec_from_file_location(name, ROOT / "examples" / f"{name}.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return importlib.import_module(f"dualarm_cli.examples.{name}")
 
 
 @pytest.mark.slow
@@ -84,7 +81,7 @@ def test_d_my_master_trajectory_runs_the_lift_with_a_plugged_in_controller(
     out = tmp_path / "transport"
     runs = (
         "runs=[{name: blf, controller: blf}, "
-        "{name: ff_pd, controller: 'examples.my_controller:make', settings: {kv: 2.0}}]"
+        "{name: ff_pd, controller: 'dualarm_cli.examples.my_controller:make', settings: {kv: 2.0}}]"
     )
     res = runner.invoke(
         app,

@@ -17,23 +17,39 @@ ROOT = Path(__file__).resolve().parents[2]
 runner = CliRunner()
 
 
-def test_example_a_is_at_most_ten_lines_and_prints_the_fitness():
-    path = ROOT / "examples" / "fitness_of_my_intervals.py"
+PACKAGED = ROOT / "dualarm_cli" / "examples"
+
+
+def test_example_a_is_at_most_ten_lines_and_prints_the_fitness(tmp_path):
+    """The shipped module, run with ``python -m`` from an empty folder, and the checkout's
+    thin script, print the same value."""
     code = [
         line
-        for line in path.read_text().splitlines()
+        for line in (PACKAGED / "fitness_of_my_intervals.py").read_text().splitlines()
         if line.strip() and not line.lstrip().startswith(("#", '"""'))
     ]
-    assert len(code) <= 10
-    out = subprocess.run(
-        [sys.executable, str(path)], capture_output=True, text=True, check=True, timeout=120
-    )
-    value = float(out.stdout.split()[0])
-    assert 100 < value < 5000  # a uniform 10 s timing: t_f² = 100 plus jerk and penalties
+    assert len(code) <= 12  # the 5 lines of docs/api.md (a) in main() and its __main__ call
+    values = []
+    for args in (
+        ["-m", "dualarm_cli.examples.fitness_of_my_intervals"],
+        [str(ROOT / "examples" / "fitness_of_my_intervals.py")],
+    ):
+        out = subprocess.run(
+            [sys.executable, *args],
+            capture_output=True,
+            text=True,
+            check=True,
+            timeout=120,
+            cwd=tmp_path,
+            env={**os.environ, "PYTHONPATH": str(ROOT)},
+        )
+        values.append(float(out.stdout.split()[0]))
+    assert values[0] == values[1]
+    assert 100 < values[0] < 5000  # a uniform 10 s timing: t_f² = 100 plus jerk and penalties
 
 
 def test_example_b_uses_only_the_public_api():
-    text = (ROOT / "examples" / "de_plugin.py").read_text()
+    text = (PACKAGED / "de_plugin.py").read_text()
     imports = [line for line in text.splitlines() if "dualarm_cli" in line and "import" in line]
     assert imports == ["from dualarm_cli import SearchResult"]
 
@@ -41,7 +57,7 @@ def test_example_b_uses_only_the_public_api():
 def test_example_b_lands_in_table_1_figure_5_and_the_report(tmp_path, monkeypatch, draft_figures):
     """DE's row, its history (Figure 5's curve) and Figure 5 saved, drafted: built from that
     history, not drawn (test_table1_outputs draws Figure 5); REPORT.md names DE."""
-    monkeypatch.chdir(ROOT)  # examples.de_plugin is found from the project folder
+    monkeypatch.chdir(ROOT)  # the YAML's relative paths name the checkout's configs/
     res = runner.invoke(
         app,
         [

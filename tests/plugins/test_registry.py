@@ -144,3 +144,14 @@ def test_an_installed_entry_point_is_found_by_its_name(monkeypatch):
 
     assert registry.get_optimizer("from_entry_point") is plugins_bad.good
     assert registry.check_spec("optimizer", "from_entry_point") == "from_entry_point"
+
+
+def test_the_shipped_examples_are_taken_as_plugins_but_no_other_internal():
+    """``dualarm_cli.examples`` holds plugins as a user writes them (docs/api.md (b), (c));
+    the rest of the package stays refused."""
+    from dualarm_cli.examples import de_plugin, my_controller
+
+    assert registry.get_optimizer("dualarm_cli.examples.de_plugin:solve") is de_plugin.solve
+    assert registry.get_controller("dualarm_cli.examples.my_controller:make") is my_controller.make
+    with pytest.raises(PluginError, match="internal of dualarm"):
+        registry.get_optimizer("dualarm_cli.optimize.sga:sga")

@@ -41,6 +41,7 @@ LAYERS: list[tuple[str, ...]] = [
     ("stages",),  # config -> library -> outputs, and reproduce
     ("cli",),  # the command line
     ("",),  # dualarm_cli/__init__.py: the lazy public API
+    ("examples",),  # the shipped examples: user code over the public API
 ]
 #: Packages whose direct children (modules or subpackages) are units of their own: their
 #: parts must not form cycles either (a stage does not import the stage that uses it).
