@@ -110,6 +110,19 @@ TIMING_KEYS = frozenset({"time_s", "wall_time_s", "real_time_factor", "median_ti
 TIMINGS_TABLE, TIMINGS_JSON = "timings.csv", "timings.json"
 
 
+def csv_frame(df: pd.DataFrame) -> pd.DataFrame:
+    """A table as its CSV holds it: without the timing columns (:data:`TIMING_KEYS`), which
+    :meth:`RunWriter.write_table` moves to ``timings.csv`` so that the tables are
+    byte-identical from run to run (a result's ``tables()`` returns these frames)."""
+    timed = [c for c in df.columns if c in TIMING_KEYS]
+    return df.drop(columns=timed) if timed else df
+
+
+def csv_frames(frames: dict[str, pd.DataFrame]) -> dict[str, pd.DataFrame]:
+    """:func:`csv_frame` of every table of a stage, by file name."""
+    return {name: csv_frame(df) for name, df in frames.items()}
+
+
 def split_timings(obj: Any) -> tuple[Any, Any]:
     """(``obj`` without its :data:`TIMING_KEYS`, the removed part with the same nesting)."""
     if not isinstance(obj, dict):
@@ -222,7 +235,7 @@ class RunWriter:
         value), keyed by the table's non-float columns.
         """
         timed = [c for c in df.columns if c in TIMING_KEYS]
-        if timed:
+        if timed:  # what csv_frame drops, kept apart
             keys = [c for c in df.columns if c not in timed and df[c].dtype.kind not in "fc"]
             for _, row in df.iterrows():
                 key = ";".join(f"{k}={row[k]}" for k in keys)
@@ -230,7 +243,7 @@ class RunWriter:
                     self.timing_rows.append(
                         {"table": name, "key": key, "column": c, "value": row[c]}
                     )
-            df = df.drop(columns=timed)
+            df = csv_frame(df)
         p = self.path(f"{name}.csv")
         write_csv(p, df, CSV_FLOAT_FORMAT)
         if markdown:

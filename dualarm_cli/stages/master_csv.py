@@ -66,14 +66,40 @@ class MasterSamples(NamedTuple):
     warnings: tuple[str, ...]
 
 
-def _table(path: str) -> tuple[np.ndarray, np.ndarray]:
-    p = Path(path)
-    if not p.is_file():
-        raise ConfigError(path, FIELD, "file not found")
+#: How the messages name samples passed as arrays instead of a file.
+ARRAYS = "the master's (t, q) arrays"
+
+
+def source_name(source: str | Path | tuple[np.ndarray, np.ndarray]) -> str:
+    """The file, or :data:`ARRAYS`: what a message about the samples names."""
+    return str(source) if isinstance(source, str | Path) else ARRAYS
+
+
+def _frame(source: tuple[np.ndarray, np.ndarray]) -> pd.DataFrame:
+    """Samples given as arrays ``(t [s] (m,), q [rad] (m, 7))`` as the CSV's columns."""
     try:
-        df = pd.read_csv(p)
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-        raise ConfigError(path, FIELD, f"cannot read CSV: {exc}") from None
+        t, q = (np.asarray(a, float) for a in source)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(ARRAYS, FIELD, f"expected (t, q) arrays of numbers ({exc})") from None
+    if t.ndim != 1 or q.shape != (len(t), NQ):
+        raise ConfigError(
+            ARRAYS, FIELD, f"expected t (m,) and q (m, {NQ}); got {t.shape} and {q.shape}"
+        )
+    return pd.DataFrame(np.column_stack([t, q]), columns=list(COLUMNS))
+
+
+def _table(source: str | Path | tuple[np.ndarray, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+    path = source_name(source)
+    if isinstance(source, str | Path):
+        p = Path(source)
+        if not p.is_file():
+            raise ConfigError(path, FIELD, "file not found")
+        try:
+            df = pd.read_csv(p)
+        except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
+            raise ConfigError(path, FIELD, f"cannot read CSV: {exc}") from None
+    else:
+        df = _frame(source)
     df.columns = [str(c).strip() for c in df.columns]
     missing = [c for c in COLUMNS if c not in df.columns]
     if missing:
@@ -128,7 +154,7 @@ def _first_violation(values: np.ndarray, lo, hi) -> tuple[int, int] | None:
 
 
 def check_master_csv(
-    path: str,
+    path: str | Path | tuple[np.ndarray, np.ndarray],
     q_start: np.ndarray,
     q_lower: np.ndarray,
     q_upper: np.ndarray,
@@ -141,7 +167,8 @@ def check_master_csv(
     """Reads and checks a master trajectory CSV (see the module docstring).
 
     Args:
-        path: The CSV file (``t`` [s], ``q1`` … ``q7`` [rad]).
+        path: The CSV file (``t`` [s], ``q1`` … ``q7`` [rad]), or the same samples as
+            arrays ``(t [s] (m,), q [rad] (m, 7))`` (messages then name :data:`ARRAYS`).
         q_start: The configured start joints [rad] (7,).
         q_lower, q_upper: The model's joint ranges [rad] (7,).
         max_velocity_rad_s, max_acceleration_rad_s2: Limits of eq (8), every joint.
@@ -153,6 +180,7 @@ def check_master_csv(
         ConfigError: One line naming the file, the row, the joint and the value.
     """
     t, q = _table(path)
+    path = source_name(path)
     _check_time(path, t)
     t = (t - t[0]) * time_scale
     gap = np.abs(q[0] - np.asarray(q_start, float))

@@ -16,7 +16,6 @@ from typing import Any, NamedTuple
 import numpy as np
 import pandas as pd
 
-from dualarm_cli import paper
 from dualarm_cli.config.base import load_config
 from dualarm_cli.config.optimize import OptimizeStageConfig, RunSpec
 from dualarm_cli.config.plan import PlanStageConfig
@@ -30,17 +29,11 @@ from dualarm_cli.runtime.io import open_run
 from dualarm_cli.runtime.progress import progress_bar
 from dualarm_cli.stages.optimize.tables import (
     REFERENCES,
-    history_table,
-    paper_table,
-    trial_intervals_table,
     trials_table,
 )
 from dualarm_cli.stages.trials import TrialOutcome, TrialTask, run_trials, trial_seeds
 from dualarm_cli.trajectory.bspline import fit
 from dualarm_cli.trajectory.fitness import TrajectoryFitness, make_fitness
-
-#: The figure each table of the paper is drawn beside.
-FIGURE_OF_TABLE = {"table1": "figure_5", "table2": "figure_6", "none": "figure_fitness"}
 
 
 def _cli_overrides(algorithm, scheme, trials, seed, jobs) -> list[str]:
@@ -214,10 +207,18 @@ class OptimizeResult(NamedTuple):
 
     Attributes:
         cfg: The validated config. waypoints: Master waypoints [rad] (n + 1, 7).
-        fitness: Eq (9) of those waypoints. outcomes: Every trial, references included.
-        table: One row per trial (:func:`trials_table`). best: The best GA-side trial.
-        motion: Both arms along the best trajectory (:func:`arm_motion`).
-        toppra: Time-optimal bound, or ``None``. summary: The ``summary.json`` content.
+        fitness: Eq (9) of those waypoints (a :class:`TrajectoryFitness`).
+        outcomes: Every trial, references included (:class:`TrialOutcome`: ``label``,
+            ``trial``, ``parts`` (eq (9)'s terms, ``parts.total``), ``feasible.intervals``
+            the reported intervals [s] (n,), ``result`` the optimizer's own result with
+            ``history_best`` per generation).
+        table: One row per trial (:func:`trials_table`; ``tables()["trials"]``).
+        best: The best GA-side trial; ``best.feasible.intervals`` [s] (n,) is
+            ``best_intervals.csv`` and what :func:`compute_transport` takes as ``intervals``.
+        motion: Both arms along the best trajectory (:func:`arm_motion`): ``(t [s] (m,),
+            left, right)``, each arm ``(q [rad], dq [rad/s], ddq [rad/s²])`` of shape (m, 7).
+        toppra: Time-optimal bound (``duration_s`` [s]), or ``None``.
+        summary: The ``summary.json`` content.
     """
 
     cfg: OptimizeStageConfig
@@ -229,6 +230,22 @@ class OptimizeResult(NamedTuple):
     motion: tuple
     toppra: ToppraBound | None
     summary: dict[str, Any]
+
+    def tables(self) -> dict[str, pd.DataFrame]:
+        """The stage's tables by file name, equal to the CSVs it writes (10 significant
+        digits there): ``trials``, ``history``, the paper's ``table1``/``table2`` beside
+        ours, ``best_intervals`` (``index,interval_s``), ``trial_intervals`` and the
+        references' ``<algorithm>_intervals`` (docs/optimize.md)."""
+        from dualarm_cli.stages.optimize.outputs import result_tables
+
+        return result_tables(self)
+
+    def figures(self) -> dict:
+        """Figure 5 or 6 (fitness per generation) and Figure 7 (a)–(c) as matplotlib
+        figures by file name, nothing written (close them with ``plt.close``)."""
+        from dualarm_cli.stages.optimize.outputs import result_figures
+
+        return result_figures(self)
 
 
 def compute_optimize(
@@ -276,65 +293,6 @@ def n_tasks(cfg: OptimizeStageConfig) -> int:
     return len(build_tasks(cfg, np.zeros((3, 7))))
 
 
-def _one_figure_7(t, left, right, vmax, amax, letter):
-    from dualarm_cli.report.figures.optimize import figure_7
-
-    return figure_7(t, left, right, vmax, amax, letter)[0]
-
-
-def write_outputs(run, res: OptimizeResult) -> None:
-    """Tables, Figures 5/6 and 7(a)–(c), the best intervals and the summary."""
-    from dualarm_cli.report.figures.drawing import FigureTask, draw_figure
-    from dualarm_cli.report.figures.optimize import figure_fitness
-    from dualarm_cli.runtime.pool import default_jobs, map_shared
-
-    cfg, table, best, motion = res.cfg, res.table, res.best, res.motion
-    ga = [o for o in res.outcomes if o.label not in REFERENCES.values()]
-    run.write_table("trials", table)
-    run.write_table("history", history_table(ga), markdown=False)
-    if cfg.experiment.table != "none":
-        run.write_table(cfg.experiment.table, paper_table(table), floatfmt=".1f")
-    name = FIGURE_OF_TABLE[cfg.experiment.table]
-    hist = history_table(ga) if ga else pd.DataFrame()
-    if len(hist):
-        multi = hist.groupby(["run", "test"]).size().groupby("run").max() > 1
-        hist = hist[hist["run"].isin(multi[multi].index)]  # runs that report a history
-    title = name.replace("_", " ").capitalize() + ": fitness per generation"
-    paper_rows = {r: paper.TABLES[r] for r in hist.get("run", []) if r in paper.TABLES}
-    t = cfg.trajectory
-    limits = (t.max_velocity_rad_s, t.max_acceleration_rad_s2)
-    tasks = [(FigureTask(name, figure_fitness, (hist, title, paper_rows)), run.figure_paths(name))]
-    tasks += [
-        (
-            FigureTask(f"figure_7{k}", _one_figure_7, (*motion, *limits, k)),
-            run.figure_paths(f"figure_7{k}"),
-        )
-        for k in "abc"
-    ]
-    # each figure is a function of its arrays alone: drawn in worker processes (text
-    # layout and rendering are most of this stage's time once the trials are cached)
-    map_shared(draw_figure, None, tasks, default_jobs())
-    run.write_table(
-        "best_intervals",
-        pd.DataFrame(
-            {
-                "index": np.arange(1, len(best.feasible.intervals) + 1),
-                "interval_s": best.feasible.intervals,
-            }
-        ),
-        markdown=False,
-    )
-    if ga:  # every GA trial's reported intervals: the transport claims over the trials
-        run.write_table("trial_intervals", trial_intervals_table(ga), markdown=False)
-    for algorithm, label in REFERENCES.items():  # the references' best, for transport
-        done = [o for o in res.outcomes if o.label == label]
-        if done:
-            x = min(done, key=lambda o: o.parts.total).feasible.intervals
-            frame = pd.DataFrame({"index": np.arange(1, len(x) + 1), "interval_s": x})
-            run.write_table(f"{algorithm}_intervals", frame, markdown=False)
-    run.write_json("summary.json", res.summary)
-
-
 def default_out(cfg: OptimizeStageConfig) -> Path:
     """``results/optimize/<experiment.name>``: where a run goes without ``--out``."""
     return Path("results") / "optimize" / cfg.experiment.name
@@ -369,6 +327,8 @@ def run_from_cli(
     out_dir = check_output_dir(out if out is not None else default_out(cfg))
     with progress_bar(f"optimize: {cfg.experiment.name}", n_tasks(cfg), quiet) as advance:
         res = compute_optimize(cfg, advance, ResultCache.from_env(cache), scheduler)
+    from dualarm_cli.stages.optimize.outputs import write_outputs
+
     with open_run(out_dir, "optimize", cfg, cfg.seed) as run:
         write_outputs(run, res)
     return res.summary

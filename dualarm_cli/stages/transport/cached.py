@@ -11,6 +11,7 @@ rows.
 
 from __future__ import annotations
 
+import hashlib
 from typing import Any
 
 import numpy as np
@@ -19,7 +20,7 @@ from dualarm_cli.config.transport import TransportRunConfig, TransportStageConfi
 from dualarm_cli.robot.model import NQ, resolve_model_file
 from dualarm_cli.runtime.cache import CacheKey, ResultCache, file_digest, make_key
 from dualarm_cli.stages import controllers
-from dualarm_cli.stages.transport.types import RunOutcome
+from dualarm_cli.stages.transport.types import MasterTiming, RunOutcome
 
 #: Config fields that choose, label or draw runs, or name the intervals' files.
 NOT_IN_KEY = {"runs", "extra_runs", "proposed_run", "baseline_run", "render", "seed"}
@@ -31,14 +32,17 @@ def run_keys(
     cfg: TransportStageConfig,
     lifts: list[tuple[np.ndarray, TransportRunConfig]],
     stage: str,
+    timing: MasterTiming | None = None,
 ) -> list[CacheKey]:
     """Keys of lifts, each ``(master's intervals [s] (n,), run)``, of one config.
 
     ``stage``: ``transport.run`` (a whole outcome) or ``transport.trial`` (claim rows). The
     config's part of the key and the model file's digest are the same for every lift.
+    ``timing``: the master's knots, in the key by value (a master trajectory from a file or
+    arrays: its samples, not the file's name).
     """
     config = cfg.model_dump(mode="json", exclude=NOT_IN_KEY)
-    for name in ("intervals_csv", "trial_intervals_csv", "optimize_trials"):
+    for name in ("intervals_csv", "trial_intervals_csv", "optimize_trials", "master_csv"):
         config["motion"].pop(name, None)
     # the intervals decide the motion; how they were found (on the spot) does not
     config.pop("optimizer", None)
@@ -51,6 +55,10 @@ def run_keys(
             "intervals_s": [float(h) for h in np.asarray(intervals_s, float)],
             "model_file": model,
         }
+        if timing is not None:
+            task["waypoints_rad"] = hashlib.sha256(
+                np.ascontiguousarray(timing.waypoints, float).tobytes()
+            ).hexdigest()
         sources = (SIMULATE_MODULE, *controllers.controller_modules([run]))
         keys.append(make_key(stage, task, None, sources))
     return keys

@@ -14,11 +14,13 @@ import logging
 from typing import Any, NamedTuple
 
 import numpy as np
+import pandas as pd
 
 from dualarm_cli.config.transport import TransportStageConfig
 from dualarm_cli.errors import RenderUnavailableError
 from dualarm_cli.report.figures.drawing import FigureTask, draw_figure
 from dualarm_cli.runtime import files
+from dualarm_cli.runtime.io import csv_frames
 from dualarm_cli.runtime.pool import result, shared_pool
 from dualarm_cli.stages.transport import tables
 from dualarm_cli.stages.transport.simulate import scene_for
@@ -148,6 +150,52 @@ def _finish_rendering(run_dir, res: TransportResult, batches: list, strip_t: lis
     return "ok"
 
 
+def labels_of(res: TransportResult) -> tuple[dict[str, str], dict[str, str]]:
+    """Each run's label for the tables, and for the figures (a stopped run names its stop)."""
+    labels = {r.name: r.label or r.name for r in res.setup.cfg.all_runs}
+    figure_labels = dict(labels)
+    for name, out in res.outcomes.items():
+        if not out.completed:
+            figure_labels[name] += f" — stopped: {tables.run_outcome(out)}"
+    return labels, figure_labels
+
+
+#: Tables written with a Markdown twin beside the CSV, and their float format there.
+MARKDOWN_FORMAT = {"claims": ".4g", "over_trials": ".4g"}
+
+
+def written_tables(res: TransportResult) -> dict[str, pd.DataFrame]:
+    """The stage's tables by file name (no extension), as :func:`write_outputs` writes them.
+
+    ``transport`` (one row per run and arm), ``claims`` (the paper's claims beside ours),
+    ``timeseries/<run>`` and ``timeseries/<run>_box`` (decimated by
+    ``simulation.log_every``) and, when asked, ``over_trials``.
+    """
+    setup, cfg = res.setup, res.setup.cfg
+    out = {
+        "transport": tables.transport_table(setup, res.outcomes, labels_of(res)[0]),
+        "claims": tables.claims_table(setup, res.outcomes),
+    }
+    for name, run in res.outcomes.items():
+        out[f"timeseries/{name}"] = tables.timeseries(setup, run, cfg.simulation.log_every)
+        out[f"timeseries/{name}_box"] = tables.box_series(run)
+    if res.over_trials is not None:
+        out["over_trials"] = res.over_trials
+    return out
+
+
+def result_tables(res) -> dict[str, pd.DataFrame]:
+    """:func:`written_tables` as their CSVs hold them: a result's ``tables()``."""
+    return csv_frames(written_tables(res))
+
+
+def result_figures(res: TransportResult) -> dict[str, Any]:
+    """Figure 10 (a)–(f) of the proposed run and of its PD twin, 10(g) and the load
+    transfer as matplotlib figures by file name, drawn in this process, nothing written
+    (Figure 9 and the animation need MuJoCo's renderer and are left to the stage)."""
+    return {t.name: t.build(*t.args) for t in _figure_tasks(res, labels_of(res)[1])}
+
+
 def write_outputs(run_dir, res: TransportResult, jobs: int = 1) -> dict:
     """Tables, figures, frames, time series and summary into an open run folder.
 
@@ -157,27 +205,18 @@ def write_outputs(run_dir, res: TransportResult, jobs: int = 1) -> dict:
         jobs: Worker processes rendering and drawing while this one writes the tables.
     """
     setup, cfg = res.setup, res.setup.cfg
-    labels = {r.name: r.label or r.name for r in cfg.all_runs}
-    figure_labels = dict(labels)
-    for name, out in res.outcomes.items():  # a figure of a stopped run names the stop
-        if not out.completed:
-            figure_labels[name] += f" — stopped: {tables.run_outcome(out)}"
+    figure_labels = labels_of(res)[1]  # a figure of a stopped run names the stop
     strip, gif, strip_t = _render_tasks(res) if cfg.render.enabled else ([], [], [])
     figures = _figure_tasks(res, figure_labels)
     with shared_pool(None, max(1, min(jobs, len(strip + gif + figures)))) as pool:
         # the longest first: the frames, then the figures
         frames = [pool.submit(render_frames, t) for t in strip + gif]
         drawn = [pool.submit(draw_figure, (t, run_dir.figure_paths(t.name))) for t in figures]
-        table = tables.transport_table(setup, res.outcomes, labels)
-        run_dir.write_table("transport", table, markdown=False)
-        run_dir.write_text("transport.md", tables.transport_markdown(table))
-        run_dir.write_table("claims", tables.claims_table(setup, res.outcomes), floatfmt=".4g")
-        for name, out in res.outcomes.items():
-            every = cfg.simulation.log_every
-            run_dir.write_table(
-                f"timeseries/{name}", tables.timeseries(setup, out, every), markdown=False
-            )
-            run_dir.write_table(f"timeseries/{name}_box", tables.box_series(out), markdown=False)
+        frames_by_name = written_tables(res)
+        for name, df in frames_by_name.items():
+            fmt = MARKDOWN_FORMAT.get(name)
+            run_dir.write_table(name, df, markdown=fmt is not None, floatfmt=fmt or ".6g")
+        run_dir.write_text("transport.md", tables.transport_markdown(frames_by_name["transport"]))
         rendering = _finish_rendering(run_dir, res, [result(f) for f in frames], strip_t)
         if rendering not in ("ok", "disabled"):
             log.warning("Figure 9 and transport.gif not written: %s", rendering)
@@ -185,7 +224,6 @@ def write_outputs(run_dir, res: TransportResult, jobs: int = 1) -> dict:
         summary = tables.summary(setup, res.outcomes, figure_labels, rendering)
         summary.update(verdicts(setup, res.outcomes))
         if res.over_trials is not None:
-            run_dir.write_table("over_trials", res.over_trials, floatfmt=".4g")
             summary["over_trials"] = summarize_trials(res.over_trials)
         run_dir.write_json("summary.json", summary)
         for future in drawn:

@@ -35,7 +35,7 @@ from dualarm_cli.runtime.pool import default_jobs, map_shared
 from dualarm_cli.runtime.progress import progress_bar
 from dualarm_cli.sim import SimSettings
 from dualarm_cli.stages import controllers
-from dualarm_cli.stages.master_csv import check_master_csv
+from dualarm_cli.stages.master_csv import check_master_csv, source_name
 from dualarm_cli.stages.transport.cached import load_outcome, run_keys, store_outcome
 from dualarm_cli.stages.transport.outputs import write_outputs
 from dualarm_cli.stages.transport.simulate import build_tasks, run_transport, scene_for
@@ -52,6 +52,7 @@ __all__ = [
     "MasterTiming",
     "TransportResult",
     "TransportSetup",
+    "check_intervals",
     "compute_transport",
     "master_from_csv",
     "master_timing",
@@ -71,6 +72,10 @@ MAX_MOTION_S = 600.0
 
 def read_intervals(path: str, n: int) -> np.ndarray:
     """The ``interval_s`` column of a CSV, checked: n finite values > 0 [s].
+
+    The format is ``optimize``'s ``best_intervals.csv`` (and ``<algorithm>_intervals.csv``):
+    a header ``index,interval_s`` then one row per interval of the eq (30) path, ``index``
+    0 … n − 1 and ``interval_s`` the interval's duration [s] (other columns are ignored).
 
     Raises:
         ConfigError: Missing file, missing column, wrong count or a bad value.
@@ -93,14 +98,29 @@ def read_intervals(path: str, n: int) -> np.ndarray:
         raise ConfigError(path, field, f"cannot read CSV: {first}") from None
     if "interval_s" not in df.columns:
         raise ConfigError(path, field, f"no 'interval_s' column; columns are: {list(df.columns)}")
-    x = pd.to_numeric(df["interval_s"], errors="coerce").to_numpy(float)
+    return check_intervals(pd.to_numeric(df["interval_s"], errors="coerce"), n, path, field)
+
+
+def check_intervals(x, n: int, name: str = "intervals", field: str = "intervals") -> np.ndarray:
+    """``x`` as n finite intervals > 0 [s] (n,) adding up to at most :data:`MAX_MOTION_S`.
+
+    Raises:
+        ConfigError: Not one-dimensional, wrong count or a bad value (``name`` and ``field``
+            say where they came from).
+    """
+    try:
+        x = np.asarray(x, float)
+    except (TypeError, ValueError):
+        raise ConfigError(name, field, "expected an array of numbers") from None
+    if x.ndim != 1:
+        raise ConfigError(name, field, f"expected shape ({n},); got {x.shape}")
     if len(x) != n:
-        raise ConfigError(path, field, f"has {len(x)} intervals, the planner has {n} steps")
+        raise ConfigError(name, field, f"has {len(x)} intervals, the planner has {n} steps")
     if not np.all(np.isfinite(x) & (x > 0)):
-        raise ConfigError(path, field, "every interval must be a finite number > 0 s")
+        raise ConfigError(name, field, "every interval must be a finite number > 0 s")
     if x.sum() > MAX_MOTION_S:
         raise ConfigError(
-            path, field, f"the intervals add up to {x.sum():.4g} s; at most {MAX_MOTION_S:g} s"
+            name, field, f"the intervals add up to {x.sum():.4g} s; at most {MAX_MOTION_S:g} s"
         )
     return x
 
@@ -156,10 +176,16 @@ def master_timing(
     )
 
 
-def master_from_csv(cfg: TransportStageConfig, dual: DualArm) -> MasterTiming:
-    """The master's own trajectory (``motion.master_csv``), checked against the start pose,
-    the model's joint ranges and the ``trajectory`` limits (:mod:`.master_csv`)."""
-    m, path = cfg.motion, cfg.motion.master_csv
+def master_from_csv(
+    cfg: TransportStageConfig,
+    dual: DualArm,
+    master: tuple[np.ndarray, np.ndarray] | None = None,
+) -> MasterTiming:
+    """The master's own trajectory (``motion.master_csv``, or ``master``: the same samples
+    as arrays ``(t [s] (m,), q [rad] (m, 7))``), checked against the start pose, the
+    model's joint ranges and the ``trajectory`` limits (:mod:`.master_csv`)."""
+    m = cfg.motion
+    path = m.master_csv if master is None else master
     limits = dual.left.limits
     samples = check_master_csv(
         path,
@@ -181,7 +207,7 @@ def master_from_csv(cfg: TransportStageConfig, dual: DualArm) -> MasterTiming:
         fitness = float("nan")
     return MasterTiming(
         intervals,
-        f"master_csv {path} ({len(samples.t_s)} samples)",
+        f"master_csv {source_name(path)} ({len(samples.t_s)} samples)",
         fitness,
         samples.peak_velocity_rad_s,
         samples.peak_acceleration_rad_s2,
@@ -190,18 +216,29 @@ def master_from_csv(cfg: TransportStageConfig, dual: DualArm) -> MasterTiming:
     )
 
 
-def prepare(cfg: TransportStageConfig, cache: ResultCache | None = None) -> TransportSetup:
-    """Plans the master waypoints, fixes their timing, and builds both arms' reference."""
+def prepare(
+    cfg: TransportStageConfig,
+    cache: ResultCache | None = None,
+    intervals: np.ndarray | None = None,
+    master: tuple[np.ndarray, np.ndarray] | None = None,
+) -> TransportSetup:
+    """Plans the master waypoints, fixes their timing, and builds both arms' reference
+    (``intervals``, ``master``: as :func:`compute_transport`)."""
     from dualarm_cli.stages.plan import compute_plan
 
+    if intervals is not None and master is not None:
+        raise ConfigError("compute_transport", "intervals", "give intervals or master, not both")
     dual = build_dual_arm(cfg.robot)
-    if cfg.motion.master_csv is not None:
-        timing = master_from_csv(cfg, dual)
+    if master is not None or (intervals is None and cfg.motion.master_csv is not None):
+        timing = master_from_csv(cfg, dual, master)
     else:
         q_waypoints = compute_plan(
             PlanStageConfig(robot=cfg.robot, planner=cfg.planner), dual
         ).waypoints.q_left
-        timing = master_timing(cfg, q_waypoints, cache)
+        given = None
+        if intervals is not None:
+            given = (check_intervals(intervals, cfg.planner.n_steps), "intervals given")
+        timing = master_timing(cfg, q_waypoints, cache, given)
     return setup_for(cfg, dual, timing)
 
 
@@ -237,18 +274,50 @@ def _run_item(setup: TransportSetup, run: TransportRunConfig) -> RunOutcome:
 
 
 def compute_transport(
-    cfg: TransportStageConfig, progress=None, cache: ResultCache | None = None, jobs: int = 1
+    cfg: TransportStageConfig | None = None,
+    progress=None,
+    cache: ResultCache | None = None,
+    jobs: int = 1,
+    intervals: np.ndarray | None = None,
+    master: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> TransportResult:
-    """The reference, then every run (no I/O).
+    """The reference, then every run (no I/O): the library's transport stage.
 
-    ``cache`` serves on-the-spot optimization and every lift done before with the same
-    config, run and intervals (:mod:`.cached`); each new lift is stored as it finishes.
-    ``jobs``: worker processes for the runs, which share the reference and are
-    independent (each on its own scene), so the result does not depend on it.
+    The master's timing is, in this order: ``master``; ``intervals``; the config's
+    ``motion.master_csv``; its ``motion.intervals_csv`` (:func:`read_intervals`); else
+    optimized on the spot. ``motion.time_scale`` applies to each.
+
+    Args:
+        cfg: The stage's config (default: the packaged ``transport`` experiment, whose
+            ``motion.intervals_csv`` names ``optimize``'s output in the working folder).
+        progress: Called once after the reference and once per run.
+        cache: Serves on-the-spot optimization and every lift done before with the same
+            config, run and master motion (:mod:`.cached`); each new lift is stored as it
+            finishes. ``None``: nothing is read or stored.
+        jobs: Worker processes for the runs, which share the reference and are
+            independent (each on its own scene), so the result does not depend on it.
+        intervals: The master's N time intervals over the eq (30) path [s] (N,), N =
+            ``planner.n_steps`` (e.g. ``compute_optimize(...).summary``'s best, or
+            ``np.full(50, 0.2)``), instead of ``motion.intervals_csv``.
+        master: The master's own joint trajectory sampled in time, ``(t [s] (m,), q
+            [rad] (m, 7))``, instead of ``motion.master_csv`` (checked as that file is).
+
+    Returns:
+        :class:`~dualarm_cli.stages.transport.types.TransportResult`: the shared setup
+        (reference of both arms), every run's logs by name; ``tables()`` and
+        ``figures()`` give what the stage writes.
+
+    Raises:
+        ConfigError: Bad intervals or samples (one line naming them), both given, or a
+            bad plug-in controller.
     """
+    if cfg is None:
+        from dualarm_cli.config.resources import default_config
+
+        cfg = default_config("transport")
     advance = progress or (lambda: None)
     controllers.resolve_controllers(cfg.all_runs)  # a bad plug-in fails before the reference
-    setup = prepare(cfg, cache)
+    setup = prepare(cfg, cache, intervals, master)
     plugins = [run for run in cfg.all_runs if not run.is_builtin]
     if plugins:  # probed (torque shape) on the run's own scene before any simulation
         scene = scene_for(cfg, setup.joint_ref["left"].q[0], setup.joint_ref["right"].q[0])
@@ -258,7 +327,7 @@ def compute_transport(
     runs = list(cfg.all_runs)
     use_cache = cache is not None and cache.enabled
     keys = (
-        run_keys(cfg, [(setup.timing.intervals_s, r) for r in runs], "transport.run")
+        run_keys(cfg, [(setup.timing.intervals_s, r) for r in runs], "transport.run", setup.timing)
         if use_cache
         else []
     )

@@ -121,9 +121,43 @@ class RunOutcome(NamedTuple):
 
 
 class TransportResult(NamedTuple):
-    """The shared setup, every run's outcome by name, and the proposed run's claims on
-    every GA trial (:mod:`dualarm_cli.stages.transport.trials`; ``None``: not asked)."""
+    """What :func:`~dualarm_cli.stages.transport.run.compute_transport` computes.
+
+    Attributes:
+        setup: What every run shares (:class:`TransportSetup`): ``setup.timing`` the
+            master's intervals [s] (N,) and their source, ``setup.joint_ref["left"]`` and
+            ``["right"]`` each a :class:`~dualarm_cli.control.reference.JointReference`
+            (``t`` [s] (n,), ``q`` [rad], ``dq`` [rad/s], ``ddq`` [rad/s²] (n, 7), row
+            ``k`` the control step ``k``), ``setup.bounds`` the eq (14) error bounds.
+        outcomes: Every run by name (:class:`RunOutcome`): ``t`` [s] (n,),
+            ``arms[side]`` an :class:`ArmLog` (``q``, ``dq``, ``tau_cmd`` (n, 7), row ``k``
+            the state at control step ``k`` before its torque), ``trace`` the box.
+        over_trials: The proposed run's claims lifted on every GA trial, one row per trial
+            (:mod:`dualarm_cli.stages.transport.trials`; ``None``: not asked).
+    """
 
     setup: TransportSetup
     outcomes: dict[str, RunOutcome]
     over_trials: pd.DataFrame | None = None
+
+    def errors(self, run: str) -> dict:
+        """One run's ``e1 = θ − θd`` [rad], ``e2 = θ̇ − θ̇d`` [rad/s] and applied torque
+        [N·m], each (n, 7), per side (``left``, ``right``), at every control step."""
+        from dualarm_cli.stages.transport.tables import arm_errors
+
+        return arm_errors(self.setup, self.outcomes[run])
+
+    def tables(self) -> dict[str, pd.DataFrame]:
+        """The stage's tables by file name, equal to the CSVs it writes (which round floats
+        to 10 significant digits): ``transport``, ``claims``, ``timeseries/<run>``,
+        ``timeseries/<run>_box`` and, when asked, ``over_trials`` (docs/transport.md)."""
+        from dualarm_cli.stages.transport.outputs import result_tables
+
+        return result_tables(self)
+
+    def figures(self) -> dict:
+        """Figure 10 (a)–(f) (proposed and PD), 10(g) and the load transfer as matplotlib
+        figures by file name, nothing written (close them with ``plt.close``)."""
+        from dualarm_cli.stages.transport.outputs import result_figures
+
+        return result_figures(self)
