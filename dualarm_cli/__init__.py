@@ -41,7 +41,9 @@ _EXPORTS: dict[str, str] = {
     "TrialTask": "dualarm_cli.stages.trials:TrialTask",
     "TrialOutcome": "dualarm_cli.stages.trials:TrialOutcome",
     "compute_control": "dualarm_cli.stages.control.run:compute_control",
+    "ControlResult": "dualarm_cli.stages.control.types:ControlResult",
     "compute_transport": "dualarm_cli.stages.transport.run:compute_transport",
+    "TransportResult": "dualarm_cli.stages.transport.types:TransportResult",
     # robot and planning (§2, §5.1)
     "Arm": "dualarm_cli.robot.model:Arm",
     "DualArm": "dualarm_cli.robot.dual:DualArm",

@@ -25,7 +25,7 @@ from dualarm_cli.planning.master_slave import (
 from dualarm_cli.planning.path import master_path
 from dualarm_cli.planning.timeline import clamped_quintic
 from dualarm_cli.robot.dual import DualArm, build_dual_arm
-from dualarm_cli.runtime.io import open_run
+from dualarm_cli.runtime.io import csv_frames, open_run
 from dualarm_cli.runtime.progress import progress_bar
 
 JOINTS = [f"q{i}" for i in range(1, 8)]
@@ -49,6 +49,18 @@ class PlanResult(NamedTuple):
     ddq_left: np.ndarray
     exact: SlaveMotion
     differential: SlaveMotion
+
+    def tables(self) -> dict[str, pd.DataFrame]:
+        """The stage's tables by file name, equal to the CSVs it writes (10 significant
+        digits there): ``waypoints``, ``motion``, ``differential_vs_exact``."""
+        return csv_frames(plan_tables(self))
+
+    def figures(self, dual: DualArm | None = None) -> dict:
+        """Figure 7(d) as a matplotlib figure (``dual``: the arms planned for; default the
+        paper's), nothing written."""
+        from dualarm_cli.report.figures.plan import figure_7d
+
+        return {"figure_7d": figure_7d(dual or build_dual_arm(), self)}
 
 
 def compute_plan(
@@ -118,6 +130,15 @@ def differential_table(res: PlanResult) -> pd.DataFrame:
     )
 
 
+def plan_tables(res: PlanResult) -> dict[str, pd.DataFrame]:
+    """The stage's tables by file name, as :func:`run_from_cli` writes them."""
+    return {
+        "waypoints": waypoint_table(res.waypoints),
+        "motion": motion_table(res),
+        "differential_vs_exact": differential_table(res),
+    }
+
+
 def summarize(res: PlanResult) -> dict[str, Any]:
     wp, ex, di = res.waypoints, res.exact, res.differential
     return {
@@ -145,9 +166,9 @@ def run_from_cli(config_path: Path, overrides: list[str], out: Path, quiet: bool
         res = compute_plan(cfg, dual, advance)
     summary = summarize(res)
     with open_run(out, "plan", cfg, cfg.seed) as run:
-        run.write_table("waypoints", waypoint_table(res.waypoints), markdown=False)
-        run.write_table("motion", motion_table(res), markdown=False)
-        run.write_table("differential_vs_exact", differential_table(res), floatfmt=".3e")
+        for name, df in plan_tables(res).items():
+            markdown = name == "differential_vs_exact"
+            run.write_table(name, df, markdown=markdown, floatfmt=".3e" if markdown else ".6g")
         run.save_figure("figure_7d", figure_7d(dual, res))
         run.write_json("summary.json", summary)
     return summary

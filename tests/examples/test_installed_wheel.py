@@ -47,6 +47,9 @@ LIFT = [
     "runs=[{name: blf, controller: blf}]",
 ]
 CONTROL = [
+    "runs=[{name: pd, controller: pd}, {name: blf, controller: blf}, "
+    "{name: computed_torque, controller: computed_torque}]",
+    "robustness.runs=[blf]",  # and the extra run's cases (robustness.include_extra_runs)
     "simulation.duration_s=1",
     "robustness.disturbance.step_time_s=0.5",
     "robustness.payload.masses_kg=[5.0]",
@@ -171,6 +174,8 @@ def test_the_documented_commands_run_from_an_empty_folder(installed):
     _run(installed, dualarm, "control", "--quiet", *_sets(CONTROL))
     tracking = pd.read_csv(work / "results/control/tracking.csv").set_index("run")
     assert tracking.loc["ff_pd", "status"] == "ok"
+    robust = pd.read_csv(work / "results/control/robustness.csv")
+    assert set(robust.run) == {"blf", "ff_pd"}
     # the library: a transport result's tables, the same as the stage's CSV
     (work / "library.py").write_text(textwrap.dedent(SCRIPT.format(root=ROOT, lift=LIFT)))
     out = _run(installed, "python", "library.py")

@@ -3,12 +3,17 @@
 from __future__ import annotations
 
 import json
+import re
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
 import dualarm_cli
+import dualarm_cli as da
+
+ROOT = Path(__file__).resolve().parents[2]
 
 LIBRARY = ("robot", "planning", "trajectory", "optimize", "control", "sim")
 
@@ -68,3 +73,22 @@ def test_every_public_name_resolves():
 def test_registry_lists_the_builtins():
     assert {"sga", "esga", "improved", "gradient", "cma"} <= set(dualarm_cli.optimizer_names())
     assert {"blf", "pd", "computed_torque"} <= set(dualarm_cli.controller_names())
+
+
+def _area_table_names(text: str) -> set[str]:
+    """The names in docs/api.md's area table (``name`` or ``name(args)`` in backticks)."""
+    table = text[text.index("| area | names |") :].split("\n\n")[0]
+    cells = [row.split("|")[2] for row in table.splitlines()[2:]]
+    return {m for cell in cells for m in re.findall(r"`([A-Za-z_]\w*)(?:\([^`]*\))?`", cell)}
+
+
+def test_every_public_name_is_in_the_area_table_of_docs_api():
+    """docs/api.md lists ``__all__`` by area: no name missing, none that is not public."""
+    names = _area_table_names((ROOT / "docs" / "api.md").read_text())
+    assert sorted(set(da.__all__) - names) == [], "missing from docs/api.md's table"
+    assert sorted(names - set(da.__all__)) == [], "in docs/api.md's table but not public"
+
+
+def test_the_area_table_check_sees_a_missing_name():
+    text = (ROOT / "docs" / "api.md").read_text().replace("`ControllerContext`, ", "", 1)
+    assert "ControllerContext" not in _area_table_names(text)

@@ -8,10 +8,14 @@ where it is drawn does not change a byte of it.
 
 from __future__ import annotations
 
+from typing import Any
+
+import pandas as pd
+
 from dualarm_cli.control.metrics import errors
 from dualarm_cli.report.figures.drawing import FigureTask, draw_figure
 from dualarm_cli.runtime.files import markdown_table
-from dualarm_cli.runtime.io import TIMING_KEYS
+from dualarm_cli.runtime.io import TIMING_KEYS, csv_frames
 from dualarm_cli.runtime.pool import result, shared_pool
 from dualarm_cli.stages.control import tables
 from dualarm_cli.stages.control.types import ControlResult
@@ -108,6 +112,50 @@ def figure_tasks(res: ControlResult) -> list[FigureTask]:
     return tasks
 
 
+def written_tables(res: ControlResult) -> dict[str, pd.DataFrame]:
+    """The stage's tables by file name (no extension), as :func:`write_outputs` writes them.
+
+    ``tracking`` (one row per nominal run), ``tracking_per_joint``, ``robustness`` (the
+    robustness runs' cases), ``ablation`` (the law's terms on and off, when run),
+    ``stability``, ``gravity`` and ``timeseries/<case>/<run>`` (decimated by
+    ``simulation.log_every``).
+    """
+    setup, cfg = res.setup, res.setup.cfg
+    labels = {r.name: r.label or r.name for r in cfg.all_runs}
+    out = {
+        "tracking": tables.tracking_table(res, labels),
+        "tracking_per_joint": tables.per_joint_table(res.nominal.values()),
+    }
+    if res.robustness:
+        rows = list(res.nominal[n] for n in cfg.robustness_runs) + res.robustness
+        out["robustness"] = tables.robustness_table(rows)
+    ablation = tables.ablation_table(res)
+    if not ablation.empty:
+        out["ablation"] = ablation
+    gains = cfg.controllers.blf.to_gains()
+    out["stability"] = tables.stability_table(setup, gains)
+    out["gravity"] = tables.gravity_table(setup, gains, res.nominal)
+    every = cfg.simulation.log_every
+    for run in list(res.nominal.values()) + res.robustness:
+        out[f"timeseries/{run.case}/{run.run}"] = tables.timeseries(run, setup.reference, every)
+    return out
+
+
+def result_tables(res) -> dict[str, pd.DataFrame]:
+    """:func:`written_tables` as their CSVs hold them: a result's ``tables()``."""
+    return csv_frames(written_tables(res))
+
+
+def result_figures(res: ControlResult) -> dict[str, Any]:
+    """The stage's figures as matplotlib figures by file name, drawn in this process."""
+    return {task.name: task.build(*task.args) for task in figure_tasks(res)}
+
+
+#: Tables with a Markdown twin written by :func:`markdown_table`, and its float format
+#: (``tracking`` and ``robustness`` get theirs from :func:`_write_labelled`).
+MARKDOWN_FORMAT = {"ablation": ".6g", "stability": ".4g", "gravity": ".4g"}
+
+
 def write_outputs(run_dir, res: ControlResult, jobs: int = 1) -> dict:
     """Tables, figures, time series and summary into an open run folder.
 
@@ -116,33 +164,17 @@ def write_outputs(run_dir, res: ControlResult, jobs: int = 1) -> dict:
         res: The stage's result.
         jobs: Worker processes drawing the figures while this one writes the tables.
     """
-    setup, cfg = res.setup, res.setup.cfg
+    cfg = res.setup.cfg
     tasks = figure_tasks(res)
     with shared_pool(None, max(1, min(jobs, len(tasks)))) as pool:
         drawn = [pool.submit(draw_figure, (t, run_dir.figure_paths(t.name))) for t in tasks]
+        for name, df in written_tables(res).items():
+            if name in ("tracking", "robustness"):
+                _write_labelled(run_dir, name, df)
+                continue
+            fmt = MARKDOWN_FORMAT.get(name)
+            run_dir.write_table(name, df, markdown=fmt is not None, floatfmt=fmt or ".6g")
         labels = {r.name: r.label or r.name for r in cfg.all_runs}
-        _write_labelled(run_dir, "tracking", tables.tracking_table(res, labels))
-        run_dir.write_table(
-            "tracking_per_joint", tables.per_joint_table(res.nominal.values()), markdown=False
-        )
-        if res.robustness:
-            rows = list(res.nominal[n] for n in cfg.robustness_runs) + res.robustness
-            _write_labelled(run_dir, "robustness", tables.robustness_table(rows))
-        ablation = tables.ablation_table(res)
-        if not ablation.empty:
-            run_dir.write_table("ablation", ablation)
-        gains = cfg.controllers.blf.to_gains()
-        run_dir.write_table("stability", tables.stability_table(setup, gains), floatfmt=".4g")
-        run_dir.write_table(
-            "gravity", tables.gravity_table(setup, gains, res.nominal), floatfmt=".4g"
-        )
-        every = cfg.simulation.log_every
-        for out in list(res.nominal.values()) + res.robustness:
-            run_dir.write_table(
-                f"timeseries/{out.case}/{out.run}",
-                tables.timeseries(out, setup.reference, every),
-                markdown=False,
-            )
         for name, out in res.nominal.items():  # the summary's labels name each stop
             if not out.completed:
                 labels[name] += f" — stopped: {tables.run_outcome(out)}"

@@ -9,6 +9,7 @@ from __future__ import annotations
 from typing import NamedTuple
 
 import numpy as np
+import pandas as pd
 
 from dualarm_cli.config.control import ControlStageConfig
 from dualarm_cli.control.metrics import TrackingMetrics
@@ -68,8 +69,34 @@ class ControlSetup(NamedTuple):
 
 
 class ControlResult(NamedTuple):
-    """Every nominal run by name, then the robustness runs in order."""
+    """What :func:`~dualarm_cli.stages.control.run.compute_control` computes.
+
+    Attributes:
+        setup: What every run shares (:class:`ControlSetup`): ``reference`` a
+            :class:`~dualarm_cli.control.reference.JointReference` (``t`` [s] (n,),
+            ``q`` [rad], ``dq`` [rad/s], ``ddq`` [rad/s²] (n, 7), row ``k`` the control
+            step ``k``), ``bounds`` the barrier's error bounds, ``pd_gains`` the tuned PD's
+            (``kp``, ``kd``: (7,) vectors).
+        nominal: Every run by name (:class:`RunOutcome`), case ``nominal``.
+        robustness: The robustness runs' other cases (disturbance, payloads, sensor noise),
+            in order.
+    """
 
     setup: ControlSetup
     nominal: dict[str, RunOutcome]
     robustness: list[RunOutcome]
+
+    def tables(self) -> dict[str, pd.DataFrame]:
+        """The stage's tables by file name, equal to the CSVs it writes (10 significant
+        digits there): ``tracking``, ``tracking_per_joint``, ``robustness``, ``ablation``,
+        ``stability``, ``gravity``, ``timeseries/<case>/<run>`` (docs/control.md)."""
+        from dualarm_cli.stages.control.outputs import result_tables
+
+        return result_tables(self)
+
+    def figures(self) -> dict:
+        """Figure 8, the error figure of every run and their companions as matplotlib
+        figures by file name, nothing written (close them with ``plt.close``)."""
+        from dualarm_cli.stages.control.outputs import result_figures
+
+        return result_figures(self)
