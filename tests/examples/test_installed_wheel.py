@@ -13,6 +13,7 @@ folder's ``results/`` (and its ``.cache``) may appear.
 from __future__ import annotations
 
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -186,6 +187,10 @@ def test_the_documented_commands_run_from_an_empty_folder(installed):
         check_dtype=False,
         rtol=1e-9,
     )
+    # REPORT.md's links open the installed package's own copy of the docs
+    _run(installed, dualarm, "report", "--quiet")
+    links = re.findall(r"\]\(([^)#]+\.md)(?:#[^)]*)?\)", (work / "results/REPORT.md").read_text())
+    assert links and all(Path(link).is_absolute() and Path(link).is_file() for link in links)
     (work / "library.py").unlink()
     (work / "library_transport.csv").unlink()
     # nothing but what was asked: ./results (with the cache inside), nowhere else
