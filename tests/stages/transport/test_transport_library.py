@@ -107,3 +107,23 @@ def test_bad_intervals_or_master_arrays_are_one_line(kwargs, message):
     with pytest.raises(ConfigError, match=message.replace("(", r"\(").replace(")", r"\)")) as exc:
         da.compute_transport(_cfg(), **kwargs)
     assert "\n" not in str(exc.value)
+
+
+def test_the_masters_samples_not_the_files_name_are_in_a_lifts_cache_key(tmp_path):
+    """Two master trajectories with the same times but other joints are two lifts; the
+    same samples named by another file are the same lift."""
+    from dualarm_cli.stages.transport.cached import run_keys
+    from dualarm_cli.stages.transport.types import MasterTiming
+
+    def key(csv: str, q: np.ndarray):
+        cfg = _cfg("motion.intervals_csv=null", f"motion.master_csv={tmp_path / csv}")
+        timing = MasterTiming(np.full(2, 0.5), "master_csv", 0.0, 0.0, 0.0, q)
+        return run_keys(cfg, [(timing.intervals_s, cfg.runs[0])], "transport.run", timing)[0]
+
+    for name in ("a.csv", "b.csv"):
+        (tmp_path / name).write_text("t,q1,q2,q3,q4,q5,q6,q7\n")
+    q = np.zeros((3, 7))
+    moved = q.copy()
+    moved[2, 3] = 0.1
+    assert key("a.csv", q) == key("b.csv", q)
+    assert key("a.csv", q) != key("a.csv", moved)
