@@ -27,6 +27,7 @@ from dualarm_cli.optimize.front import (
 from dualarm_cli.optimize.gradient import gradient
 from dualarm_cli.optimize.result import Bounds
 from dualarm_cli.optimize.trajectory_peers import intervals_from_times, trajectory_row
+from dualarm_cli.report.figures.drawing import FigureTask
 from dualarm_cli.runtime.parallel import one_blas_thread
 from dualarm_cli.stages.optimize.tables import REFERENCES
 from dualarm_cli.trajectory.fitness import TrajectoryFitness
@@ -157,18 +158,16 @@ def with_front(res):
     return res._replace(front=out, summary={**res.summary, "front": summary})
 
 
-def write_front(run, res) -> None:
-    """``front``, ``peer_trajectories`` (csv and md) and ``figure_front`` (png and pdf)."""
+def front_figure_task(res) -> FigureTask:
+    """The front's figure (``figure_front``) as a task of the stage's figure drawer."""
     from dualarm_cli.report.figures.front import figure_front
 
     out = res.front
-    run.write_table("front", out.front)
-    run.write_table("peer_trajectories", out.peers)
     levels = {
         f"paper's best, {k.replace('table', 'Table ')}": v["paper_best"]
         for k, v in out.summary["paper_best_against_front"].items()
     }
     toppra = out.summary["toppra_time_optimal_t_f"]
     c = res.fitness.cfg
-    fig = figure_front(out.front, res.table, (c.weight_time, c.weight_jerk), toppra, levels)
-    run.save_figure("figure_front", fig)
+    args = (out.front, res.table, (c.weight_time, c.weight_jerk), toppra, levels)
+    return FigureTask("figure_front", figure_front, args)

@@ -77,7 +77,13 @@ def lift_mismatched(
     if cache is not None:
         for case, run in items:
             extra = {"mismatch": case.model_dump(mode="json"), "seed": cfg.seed}
-            keys += run_keys(cfg, [(setup.timing.intervals_s, run)], "transport.mismatch", extra)
+            keys += run_keys(
+                cfg,
+                [(setup.timing.intervals_s, run)],
+                "transport.mismatch",
+                extra,
+                timing=setup.timing,
+            )
     rows = cached_rows(cache, keys, items, _lift, setup, jobs, scheduler)
     return pd.DataFrame(rows, columns=list(COLUMNS))
 
