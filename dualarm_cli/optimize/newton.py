@@ -142,37 +142,52 @@ def newton_pass(
 def _printed(fitness, pop, f, rows, cols, x, lo, hi, iterations, step, early_stop=False):
     """Eq (12) as printed, x ← x − f/f′ (forward-difference f′), keeping the best seen.
 
-    With ``early_stop`` an individual whose iterate did not improve on its best is left
-    where it is (its derivative is not computed, its point is a revisit).
+    f at a new iterate and f at the iterate + δ (the next iteration's f′) depend on the
+    iterate only, so both go to the fitness in one batched call; the last iterate gets no
+    derivative. With ``early_stop`` an individual whose iterate did not improve on its
+    best is left where it is (its derivative is not computed, its point is a revisit):
+    there the next derivatives wait for this iteration's values.
     """
     N = len(rows)
     fx = f.copy()
     best_x, best_f = x.copy(), f.copy()
-    seen_x, seen_f = [x.copy()], [fx.copy()]
+    seen_x, seen_f = [x], [fx]
     active = np.ones(N, bool)
-    for _ in range(iterations):
-        idx = np.flatnonzero(active)
-        if len(idx) == 0:
-            break
-        d1 = np.full(N, np.nan)
-        d1[idx] = (fitness(_with(pop, rows[idx], cols[idx], x[idx] + step)) - fx[idx]) / step
+    f_plus = fitness(_with(pop, rows, cols, x + step))
+    for it in range(iterations):
         with np.errstate(divide="ignore", invalid="ignore"):
-            x_new = x - fx / d1
+            x_new = x - fx / ((f_plus - fx) / step)
         x_new = np.clip(np.where(np.isfinite(x_new), x_new, x), lo, hi)
         f_new = np.full(N, np.nan)
         for sx, sf in zip(seen_x, seen_f, strict=True):  # revisits cost nothing
             hit = np.isnan(f_new) & (x_new == sx)
             f_new[hit] = sf[hit]
         todo = np.flatnonzero(np.isnan(f_new))
-        if len(todo):
+        last = it + 1 == iterations
+        if not early_stop and not last:
+            both = fitness(
+                np.vstack(
+                    [
+                        _with(pop, todo, cols[todo], x_new[todo]),
+                        _with(pop, rows, cols, x_new + step),
+                    ]
+                )
+            )
+            f_new[todo], f_plus = both[: len(todo)], both[len(todo) :]
+        elif len(todo):
             f_new[todo] = fitness(_with(pop, todo, cols[todo], x_new[todo]))
         better = f_new < best_f
         best_x[better], best_f[better] = x_new[better], f_new[better]
-        if early_stop:
-            active &= better
-        seen_x.append(x_new.copy())
-        seen_f.append(f_new.copy())
+        seen_x.append(x_new)
+        seen_f.append(f_new)
         x, fx = x_new, f_new
+        if early_stop and not last:
+            active &= better
+            idx = np.flatnonzero(active)
+            if len(idx) == 0:
+                break
+            f_plus = np.full(N, np.nan)
+            f_plus[idx] = fitness(_with(pop, rows[idx], cols[idx], x[idx] + step))
     return best_x, best_f
 
 

@@ -24,20 +24,34 @@ def roulette(f: np.ndarray, rng: np.random.Generator) -> np.ndarray:
 
 
 def tournament(f: np.ndarray, max_copies: int, rng: np.random.Generator) -> np.ndarray:
-    """Binary tournament: N winners of random pairs, each candidate copied ≤ ``max_copies``."""
+    """Binary tournament: N winners of random pairs, each candidate copied ≤ ``max_copies``.
+
+    Each slot draws an ordered pair of distinct candidates uniformly from those still
+    eligible (two uniforms per slot, drawn up front: the pair of ``rng.choice(eligible, 2,
+    replace=False)``); the first wins ties. The eligible set shrinks as candidates reach
+    the cap, so the slots run in order, over Python lists (N is a population: tens).
+    """
     n = len(f)
-    copies = np.zeros(n, int)
-    out = np.empty(n, int)
-    for slot in range(n):
-        eligible = np.flatnonzero(copies < max_copies)
-        if len(eligible) == 1:
+    fl = np.asarray(f, float).tolist()
+    draws = rng.random((n, 2)).tolist()
+    copies = [0] * n
+    eligible = list(range(n))
+    out = [0] * n
+    for slot, (u, w) in enumerate(draws):
+        m = len(eligible)
+        if m == 1:
             winner = eligible[0]
         else:
-            a, b = rng.choice(eligible, size=2, replace=False)
-            winner = a if f[a] <= f[b] else b
+            ia = int(u * m)
+            ib = int(w * (m - 1))
+            ib += ib >= ia  # the second of two distinct picks
+            a, b = eligible[ia], eligible[ib]
+            winner = a if fl[a] <= fl[b] else b
         copies[winner] += 1
+        if copies[winner] >= max_copies:
+            eligible.remove(winner)
         out[slot] = winner
-    return out
+    return np.array(out, int)
 
 
 def _pairs(n: int, p: float, rng: np.random.Generator) -> np.ndarray:
@@ -46,13 +60,20 @@ def _pairs(n: int, p: float, rng: np.random.Generator) -> np.ndarray:
     return order[rng.random(len(order)) < p]
 
 
+def _tails(cuts: np.ndarray, d: int) -> np.ndarray:
+    """Mask (k, d): the genes of each pair from its cut point on."""
+    return np.arange(d) >= cuts[:, None]
+
+
 def one_point_crossover(pop: np.ndarray, p: float, rng: np.random.Generator):
     """SGA crossover: swap the tails after a random cut. Returns (children, changed rows)."""
     out = pop.copy()
     pairs = _pairs(len(pop), p, rng)
     cuts = rng.integers(1, pop.shape[1], size=len(pairs))
-    for (i, j), c in zip(pairs, cuts, strict=True):
-        out[i, c:], out[j, c:] = pop[j, c:], pop[i, c:]
+    tail = _tails(cuts, pop.shape[1])
+    x1, x2 = pop[pairs[:, 0]], pop[pairs[:, 1]]
+    out[pairs[:, 0]] = np.where(tail, x2, x1)
+    out[pairs[:, 1]] = np.where(tail, x1, x2)
     return out, np.unique(pairs)
 
 
@@ -65,11 +86,12 @@ def arithmetic_crossover(pop: np.ndarray, p: float, rng: np.random.Generator):
     out = pop.copy()
     pairs = _pairs(len(pop), p, rng)
     cuts = rng.integers(0, pop.shape[1], size=len(pairs))
-    r = rng.random(len(pairs))
-    for (i, j), c, ri in zip(pairs, cuts, r, strict=True):
-        x1, x2 = pop[i, c:], pop[j, c:]
-        out[i, c:] = ri * x2 + (1 - ri) * x1
-        out[j, c:] = ri * x1 + (1 - ri) * x2
+    r = rng.random(len(pairs))[:, None]
+    tail = _tails(cuts, pop.shape[1])
+    x1, x2 = pop[pairs[:, 0]], pop[pairs[:, 1]]
+    # Elementwise the operations of eq (10) gene by gene: the same bits.
+    out[pairs[:, 0]] = np.where(tail, r * x2 + (1 - r) * x1, x1)
+    out[pairs[:, 1]] = np.where(tail, r * x1 + (1 - r) * x2, x2)
     return out, np.unique(pairs)
 
 
@@ -133,6 +155,7 @@ def elite_retention(
     k = min(n, math.ceil(share * n))
     order = np.argsort(f, kind="stable")
     elite = order[:k]
-    rest = [i for i in np.argsort(f_offspring, kind="stable") + n if i not in set(elite)]
-    keep = np.concatenate([elite, np.array(rest[: n - k], int)])
+    rest = np.argsort(f_offspring, kind="stable") + n
+    rest = rest[~np.isin(rest, elite)]
+    keep = np.concatenate([elite, rest[: n - k]])
     return merged[keep], f[keep]

@@ -161,7 +161,11 @@ class TrajectoryFitness:
 
     def __call__(self, intervals: np.ndarray) -> np.ndarray | float:
         """f of eq (9): float for one vector (n,), array (B,) for a batch (B, n)."""
-        return self.parts(intervals).total
+        x = np.asarray(intervals, float)
+        out = kernel_api.parts(self, x)  # the GA's hot path: no FitnessParts built
+        if out is None:
+            return self.parts_reference(x).total
+        return float(out[0, 0]) if x.ndim == 1 else out[0]
 
     def peaks(
         self, intervals: np.ndarray, samples_per_interval: int | None = None, joints: str = "moving"

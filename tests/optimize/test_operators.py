@@ -28,6 +28,25 @@ def test_tournament_prefers_better():
     assert np.mean(op.tournament(f, 2, rng)) < 14.5
 
 
+def test_tournament_first_slot_is_a_uniform_pair():
+    """Before any cap binds, a binary tournament of two distinct uniform candidates picks
+    the candidate of rank r (0 best) with probability 2 (n − 1 − r) / (n (n − 1))."""
+    n, draws, rng = 6, 10000, np.random.default_rng(3)
+    f = np.arange(float(n))
+    first = [op.tournament(f, 2, rng)[0] for _ in range(draws)]
+    freq = np.bincount(first, minlength=n) / draws
+    expect = 2 * (n - 1 - np.arange(n)) / (n * (n - 1))
+    sigma = np.sqrt(expect * (1 - expect) / draws)
+    assert np.all(np.abs(freq - expect) <= 4 * sigma + 1e-12)
+
+
+def test_tournament_fills_every_slot_from_the_last_eligible():
+    """With a cap of 1 the N slots are a permutation: the last slot takes the one left."""
+    for s in range(50):
+        sel = op.tournament(np.random.default_rng(s).random(7), 1, np.random.default_rng(s))
+        assert sorted(sel) == list(range(7))
+
+
 def test_arithmetic_crossover_eq10():
     rng = np.random.default_rng(1)
     pop = BOUNDS.sample(rng, 10)
