@@ -22,6 +22,7 @@ carry their own seeds.
 from __future__ import annotations
 
 import logging
+import multiprocessing
 import re
 import signal
 import socket
@@ -106,13 +107,22 @@ def open_executor(jobs: int = 1, scheduler: str | None = None) -> Iterator[Execu
     if jobs == 1:
         yield InlineExecutor()
         return
-    pool = ProcessPoolExecutor(max_workers=jobs, initializer=start_worker)
+    pool = ProcessPoolExecutor(
+        max_workers=jobs, mp_context=fork_context(), initializer=start_worker
+    )
     clean = False
     try:
         yield pool
         clean = True
     finally:  # on an interruption, drop queued work and do not wait for running work
         stop_workers(pool, clean)
+
+
+def fork_context() -> multiprocessing.context.BaseContext:
+    """``fork`` where the platform offers it (workers inherit this process's imports and
+    loaded compiled kernels), else ``spawn``."""
+    methods = multiprocessing.get_all_start_methods()
+    return multiprocessing.get_context("fork" if "fork" in methods else "spawn")
 
 
 def start_worker() -> None:

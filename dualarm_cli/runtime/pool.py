@@ -17,7 +17,6 @@ BLAS/OpenMP thread (:func:`dualarm_cli.runtime.parallel.limit_worker_threads`).
 
 from __future__ import annotations
 
-import multiprocessing
 import os
 import pickle
 from collections.abc import Callable, Iterator, Sequence
@@ -31,6 +30,7 @@ from dualarm_cli.runtime.parallel import (
     InlineExecutor,
     WorkerLostError,
     completed,
+    fork_context,
     ignore_interrupts,
     limit_worker_threads,
     stop_workers,
@@ -88,12 +88,6 @@ def _call(task: tuple[Callable[[Any, Any], Any], Any]) -> Any:
         raise
 
 
-def _context() -> multiprocessing.context.BaseContext:
-    """``fork`` where the platform offers it (workers inherit the set-up), else ``spawn``."""
-    methods = multiprocessing.get_all_start_methods()
-    return multiprocessing.get_context("fork" if "fork" in methods else "spawn")
-
-
 class SharedPool:
     """Where the items of one stage run: ``submit(fn, item)`` gives a future of
     ``fn(shared, item)``, computed at once in this process when ``jobs == 1``."""
@@ -120,7 +114,7 @@ def shared_pool(shared: Any, jobs: int) -> Iterator[SharedPool]:
         yield SharedPool(InlineExecutor(), shared)
         return
     executor = ProcessPoolExecutor(
-        max_workers=jobs, mp_context=_context(), initializer=_start_worker, initargs=(shared,)
+        max_workers=jobs, mp_context=fork_context(), initializer=_start_worker, initargs=(shared,)
     )
     clean = False
     try:

@@ -45,6 +45,7 @@ from dualarm_cli.runtime.parallel import (
     one_blas_thread,
     open_executor,
 )
+from dualarm_cli.trajectory import kernel_api
 from dualarm_cli.trajectory.fitness import FitnessParts, FitnessSettings, make_fitness
 
 log = logging.getLogger(__name__)
@@ -219,5 +220,9 @@ def _executor(executor: Executor | None, jobs: int, scheduler: str | None) -> It
     if executor is not None:
         yield executor
         return
+    if jobs > 1 and not scheduler:
+        # local workers are forked from this process: loaded here once, the compiled
+        # kernels are theirs from the start instead of each worker's first trial loading them
+        kernel_api.warm(gradient=True)
     with open_executor(jobs, scheduler) as ex:
         yield ex

@@ -65,6 +65,22 @@ def _kernels():
     return _fitness_rows, _value_gradient_rows
 
 
+def warm(gradient: bool = False) -> None:
+    """Loads the compiled fitness (and gradient) from numba's disk cache and makes their
+    first call, on a two-interval spline, so that worker processes forked afterwards
+    inherit them ready and their first trial pays no loading (nothing with the NumPy
+    reference)."""
+    if not use_numba():
+        return
+    from dualarm_cli.trajectory.fitness import make_fitness
+
+    fit = make_fitness(np.array([[0.0], [0.5], [1.0]]))
+    h = np.full((1, 2), 0.5)
+    parts(fit, h)
+    if gradient:
+        value_and_gradient(fit, h)
+
+
 def inputs(q_moving: np.ndarray, basis: tuple[np.ndarray, ...], cfg) -> KernelInputs:
     """Kernel inputs from the moving waypoints (n + 1, J), the fitness's basis tables
     ``(bv, ba, bj)`` and its settings (limits and weights, read by attribute)."""

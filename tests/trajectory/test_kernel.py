@@ -177,3 +177,37 @@ def test_compiled_gradient_matches_the_reference(fitness, low, high):
     assert np.allclose(got.value, ref.value, rtol=RTOL, atol=0)
     scale = np.abs(ref.gradient).max(axis=1, keepdims=True)
     assert np.all(np.abs(got.gradient - ref.gradient) <= 1e-10 * scale)
+
+
+WARM_CHECK = """
+import os, sys
+from concurrent.futures import ProcessPoolExecutor
+from dualarm_cli.runtime.parallel import fork_context
+from dualarm_cli.trajectory import kernel_api
+kernel_api.warm(gradient=True)
+def loaded():
+    from dualarm_cli.trajectory.kernel import _fitness_rows
+    from dualarm_cli.trajectory.kernel_gradient import _value_gradient_rows
+    return len(_fitness_rows.signatures), len(_value_gradient_rows.signatures)
+if __name__ == "__main__":
+    with ProcessPoolExecutor(1, mp_context=fork_context()) as ex:
+        print(loaded(), ex.submit(loaded).result())
+"""
+
+
+def test_warm_loads_both_kernels_for_workers_forked_afterwards(tmp_path):
+    """After :func:`kernel_api.warm` the fitness and gradient kernels hold a compiled
+    signature here and in a worker forked afterwards, before any call there."""
+    script = tmp_path / "warm.py"
+    script.write_text(WARM_CHECK)
+    res = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.strip() == "(1, 1) (1, 1)"
+
+
+def test_warm_does_nothing_on_the_numpy_reference(monkeypatch):
+    monkeypatch.setenv(kernel_switch.ENV, "numpy")
+    calls = []
+    monkeypatch.setattr(kernel_api, "parts", lambda *a: calls.append(a))
+    kernel_api.warm(gradient=True)
+    assert calls == []
