@@ -13,7 +13,6 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from scipy.optimize import minimize
 
 from dualarm_cli.optimize.params import GradientParams
 from dualarm_cli.optimize.result import Bounds, OptimizerResult
@@ -44,6 +43,8 @@ def gradient(
     Returns:
         The result; history entries are the best value after each start.
     """
+    from scipy.optimize import minimize  # here: the package's import stays free of scipy.optimize
+
     del rng
     start = time.perf_counter()
     g = params or GradientParams()

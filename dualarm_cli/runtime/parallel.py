@@ -329,19 +329,28 @@ def _dask_executor(address: str) -> Iterator[Executor]:
 
 
 def completed(
-    executor: Executor, fn: Callable[[T], R], items: Sequence[T]
+    executor: Executor,
+    fn: Callable[[T], R],
+    items: Sequence[T],
+    meanwhile: Callable[[], object] | None = None,
 ) -> Iterator[tuple[int, R]]:
     """Yields ``(index, fn(item))`` as each item finishes (in item order when inline).
 
     A failure of one item is raised when it is reached; the items not yet started are
-    then cancelled. Closing the generator early cancels them too.
+    then cancelled. Closing the generator early cancels them too. ``meanwhile`` is called
+    once in this process, after every item has been submitted (a pool's workers are then
+    started: nothing forks while it runs), before the first result (inline: first).
     """
     if isinstance(executor, InlineExecutor):
+        if meanwhile is not None:
+            meanwhile()
         for i, item in enumerate(items):
             yield i, fn(item)
         return
     futures: dict[Future, int] = {executor.submit(fn, item): i for i, item in enumerate(items)}
     try:
+        if meanwhile is not None:
+            meanwhile()
         for fut in as_completed(futures):
             try:
                 result = fut.result()

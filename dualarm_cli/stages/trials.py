@@ -141,6 +141,7 @@ def run_trials(
     progress: Callable[[], None] | None = None,
     cache: ResultCache | None = None,
     scheduler: str | None = None,
+    meanwhile: Callable[[], object] | None = None,
 ) -> list[TrialOutcome]:
     """Runs the tasks not already in the cache; outcomes come back in task order.
 
@@ -151,6 +152,8 @@ def run_trials(
         progress: Called once per trial, loaded or finished.
         cache: Where finished trials are looked up and stored; ``None`` = no cache.
         scheduler: Address of a Dask scheduler (``tcp://HOST:PORT``) to run on.
+        meanwhile: Called once in this process while the trials run (after they are
+            submitted), e.g. a reference that needs no trial; also when none is to run.
     """
     if jobs < 1:
         raise DualarmError(f"jobs must be ≥ 1, got {jobs}")
@@ -176,13 +179,15 @@ def run_trials(
         # The limit matters for inline trials (jobs = 1), whose batched fitness runs here;
         # pool workers set their own (parallel.limit_worker_threads).
         with _executor(executor, jobs, scheduler) as ex, one_blas_thread():
-            for j, outcome in completed(ex, _run, [tasks[i] for i in todo]):
+            for j, outcome in completed(ex, _run, [tasks[i] for i in todo], meanwhile):
                 i = todo[j]
                 out[i] = outcome
                 if cache.enabled:
                     cache.store(keys[i], outcome)
                 if progress is not None:
                     progress()
+    elif meanwhile is not None:
+        meanwhile()
     return out  # type: ignore[return-value]
 
 

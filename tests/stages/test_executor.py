@@ -67,3 +67,16 @@ def test_costly_methods_start_first_and_results_keep_task_order(waypoints, monke
     assert ex.order == ["esga", "esga", "improved", "improved"]
     assert [(o.label, o.trial) for o in got] == [(t.label, t.trial) for t in ts]
     ex.shutdown()
+
+
+def test_meanwhile_runs_once_after_every_trial_is_submitted(waypoints):
+    ex = RecordingExecutor()
+    seen = []
+    out = run_trials(tasks(waypoints), executor=ex, meanwhile=lambda: seen.append(len(ex.order)))
+    assert seen == [4] and len(out) == 4
+    inline = []
+    run_trials(tasks(waypoints)[:1], jobs=1, meanwhile=lambda: inline.append(1))
+    assert inline == [1]
+    nothing = []
+    run_trials([], jobs=2, meanwhile=lambda: nothing.append(1))  # no trial to run
+    assert nothing == [1]

@@ -251,18 +251,29 @@ def compute_optimize(
     waypoints = plan.waypoints.q_left
     fitness = make_fitness(waypoints, cfg.trajectory.to_settings())
     tasks = build_tasks(cfg, waypoints)
+    bound: list[ToppraBound] = []
+
+    def toppra_reference() -> None:  # needs no trial: computed here while the trials run
+        if cfg.references.toppra:
+            t = cfg.trajectory
+            bound.append(
+                time_optimal_duration(
+                    waypoints[:, fitness.moving],
+                    t.max_velocity_rad_s,
+                    t.max_acceleration_rad_s2,
+                    cfg.references.toppra_grid_points,
+                )
+            )
+
     outcomes = run_trials(
-        tasks, cfg.experiment.jobs, progress=progress, cache=cache, scheduler=scheduler
+        tasks,
+        cfg.experiment.jobs,
+        progress=progress,
+        cache=cache,
+        scheduler=scheduler,
+        meanwhile=toppra_reference,
     )
-    toppra = None
-    if cfg.references.toppra:
-        t = cfg.trajectory
-        toppra = time_optimal_duration(
-            waypoints[:, fitness.moving],
-            t.max_velocity_rad_s,
-            t.max_acceleration_rad_s2,
-            cfg.references.toppra_grid_points,
-        )
+    toppra = bound[0] if bound else None
     table = trials_table(outcomes)
     ga = [o for o in outcomes if o.label not in REFERENCES.values()]
     best = min(ga or outcomes, key=lambda o: o.parts.total)

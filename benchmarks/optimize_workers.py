@@ -1,0 +1,138 @@
+"""Bench rows of the optimize section: a worker's first trial and the GA's own share.
+
+* The first improved-GA trial in a worker process forked from a parent that loaded the
+  compiled kernels first (:func:`dualarm_cli.trajectory.kernel_api.warm`, what
+  :func:`dualarm_cli.stages.trials.run_trials` does before its local pool starts),
+  against its later trials in that worker, and the same in a worker forked from a parent
+  that had not (the kernels loaded by the worker's first trial). CPU seconds of the
+  worker (``time.process_time``), so other processes on the machine do not enter.
+* Of one warm improved trial, the CPU seconds inside the fitness against the whole:
+  what is left is the GA's selection, crossover, mutation, elitism and the Newton
+  passes' bookkeeping (paper §3.2–3.3).
+
+Call :func:`rows` (``repeats`` trials per measurement); the lead's ``python -m benchmarks``
+section of the optimize stage can append them.
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+from dualarm_cli.optimize.esga import improved
+from dualarm_cli.optimize.params import GAParams
+from dualarm_cli.optimize.result import Bounds
+
+_WORKER = """
+import sys, time
+from concurrent.futures import ProcessPoolExecutor
+import numpy as np
+from dualarm_cli.config.plan import PlanStageConfig
+from dualarm_cli.optimize.esga import improved
+from dualarm_cli.optimize.params import GAParams
+from dualarm_cli.optimize.result import Bounds
+from dualarm_cli.runtime.parallel import fork_context
+from dualarm_cli.stages.plan import compute_plan
+from dualarm_cli.trajectory import kernel_api
+from dualarm_cli.trajectory.fitness import make_fitness
+
+Q = compute_plan(PlanStageConfig()).waypoints.q_left
+
+def trials(n):
+    fit, out = make_fitness(Q), []
+    for seed in range(n):
+        t0 = time.process_time()
+        improved(fit, Bounds.uniform(50, 0.05, 1.0), GAParams(), np.random.default_rng(seed))
+        out.append(time.process_time() - t0)
+    return out
+
+if __name__ == "__main__":
+    if sys.argv[1] == "warm":
+        kernel_api.warm(gradient=True)
+    with ProcessPoolExecutor(1, mp_context=fork_context()) as ex:
+        print(*ex.submit(trials, int(sys.argv[2])).result())
+"""
+
+
+def _row(benchmark, median, unit, baseline, base, note):
+    return {
+        "benchmark": benchmark,
+        "median": median,
+        "unit": unit,
+        "baseline": baseline,
+        "baseline_median": base,
+        "ratio": median / base,
+        "note": note,
+    }
+
+
+def _worker_trials(parent: str, n: int) -> list[float]:
+    out = subprocess.run(
+        [sys.executable, "-c", _WORKER, parent, str(n)], capture_output=True, text=True, check=True
+    )
+    return [float(v) for v in out.stdout.split()]
+
+
+def first_trial_rows(repeats: int) -> list[dict]:
+    """First trial of a forked worker over its later ones, parent warmed and not."""
+    rows = []
+    for parent in ("warm", "cold"):
+        t = _worker_trials(parent, max(repeats, 2) + 1)
+        first, later = t[0], float(np.median(t[1:]))
+        rows.append(
+            _row(
+                f"improved: first trial in a worker, parent {parent}",
+                first,
+                "cpu s",
+                "later trials in that worker",
+                later,
+                "kernels loaded in the parent before the fork"
+                if parent == "warm"
+                else "the worker's first trial loads the kernels (numba's disk cache)",
+            )
+        )
+    return rows
+
+
+class _Timed:
+    """The fitness with the CPU seconds spent inside it summed."""
+
+    def __init__(self, fit) -> None:
+        self.fit, self.seconds = fit, 0.0
+
+    def __call__(self, x):
+        t0 = time.process_time()
+        out = self.fit(x)
+        self.seconds += time.process_time() - t0
+        return out
+
+
+def fitness_share_rows(fit, repeats: int) -> list[dict]:
+    """CPU seconds inside the fitness of a warm improved trial against the whole trial."""
+    bounds, inside, whole = Bounds.uniform(fit.n_intervals, 0.05, 1.0), [], []
+    improved(fit, bounds, GAParams(), np.random.default_rng(0))  # warm
+    for seed in range(repeats):
+        timed = _Timed(fit)
+        t0 = time.process_time()
+        improved(timed, bounds, GAParams(), np.random.default_rng(seed))
+        whole.append(time.process_time() - t0)
+        inside.append(timed.seconds)
+    a, b = float(np.median(inside)), float(np.median(whole))
+    return [
+        _row(
+            "improved trial: cpu seconds inside the fitness",
+            a,
+            "cpu s",
+            "the whole trial",
+            b,
+            f"{1 - a / b:.0%} of the trial in the GA's and the Newton passes' own NumPy",
+        )
+    ]
+
+
+def rows(fit, repeats: int) -> list[dict]:
+    """Every row of this module (``fit``: the eq (9) fitness of the paper's waypoints)."""
+    return [*first_trial_rows(repeats), *fitness_share_rows(fit, repeats)]
