@@ -22,6 +22,7 @@ import time
 
 import numpy as np
 
+from benchmarks.optimize import _row
 from dualarm_cli.optimize.esga import improved
 from dualarm_cli.optimize.params import GAParams
 from dualarm_cli.optimize.result import Bounds
@@ -57,18 +58,6 @@ if __name__ == "__main__":
 """
 
 
-def _row(benchmark, median, unit, baseline, base, note):
-    return {
-        "benchmark": benchmark,
-        "median": median,
-        "unit": unit,
-        "baseline": baseline,
-        "baseline_median": base,
-        "ratio": median / base,
-        "note": note,
-    }
-
-
 def _worker_trials(parent: str, n: int) -> list[float]:
     out = subprocess.run(
         [sys.executable, "-c", _WORKER, parent, str(n)], capture_output=True, text=True, check=True
@@ -89,6 +78,7 @@ def first_trial_rows(repeats: int) -> list[dict]:
                 "cpu s",
                 "later trials in that worker",
                 later,
+                first / later,
                 "kernels loaded in the parent before the fork"
                 if parent == "warm"
                 else "the worker's first trial loads the kernels (numba's disk cache)",
@@ -128,6 +118,7 @@ def fitness_share_rows(fit, repeats: int) -> list[dict]:
             "cpu s",
             "the whole trial",
             b,
+            a / b,
             f"{1 - a / b:.0%} of the trial in the GA's and the Newton passes' own NumPy",
         )
     ]
