@@ -13,7 +13,6 @@ from __future__ import annotations
 import time
 
 import numpy as np
-from scipy.optimize import minimize
 
 from dualarm_cli.optimize.params import GradientParams
 from dualarm_cli.optimize.result import Bounds, OptimizerResult
@@ -46,6 +45,8 @@ def gradient(
         best so far (``history_evaluations`` its count; no population, so the mean
         history is the best's).
     """
+    from scipy.optimize import minimize  # here: the package's import stays free of scipy.optimize
+
     del rng
     start = time.perf_counter()
     g = params or GradientParams()

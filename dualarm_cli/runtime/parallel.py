@@ -22,6 +22,7 @@ carry their own seeds.
 from __future__ import annotations
 
 import logging
+import multiprocessing
 import re
 import signal
 import socket
@@ -106,13 +107,22 @@ def open_executor(jobs: int = 1, scheduler: str | None = None) -> Iterator[Execu
     if jobs == 1:
         yield InlineExecutor()
         return
-    pool = ProcessPoolExecutor(max_workers=jobs, initializer=start_worker)
+    pool = ProcessPoolExecutor(
+        max_workers=jobs, mp_context=fork_context(), initializer=start_worker
+    )
     clean = False
     try:
         yield pool
         clean = True
     finally:  # on an interruption, drop queued work and do not wait for running work
         stop_workers(pool, clean)
+
+
+def fork_context() -> multiprocessing.context.BaseContext:
+    """``fork`` where the platform offers it (workers inherit this process's imports and
+    loaded compiled kernels), else ``spawn``."""
+    methods = multiprocessing.get_all_start_methods()
+    return multiprocessing.get_context("fork" if "fork" in methods else "spawn")
 
 
 def start_worker() -> None:
@@ -319,19 +329,28 @@ def _dask_executor(address: str) -> Iterator[Executor]:
 
 
 def completed(
-    executor: Executor, fn: Callable[[T], R], items: Sequence[T]
+    executor: Executor,
+    fn: Callable[[T], R],
+    items: Sequence[T],
+    meanwhile: Callable[[], object] | None = None,
 ) -> Iterator[tuple[int, R]]:
     """Yields ``(index, fn(item))`` as each item finishes (in item order when inline).
 
     A failure of one item is raised when it is reached; the items not yet started are
-    then cancelled. Closing the generator early cancels them too.
+    then cancelled. Closing the generator early cancels them too. ``meanwhile`` is called
+    once in this process, after every item has been submitted (a pool's workers are then
+    started: nothing forks while it runs), before the first result (inline: first).
     """
     if isinstance(executor, InlineExecutor):
+        if meanwhile is not None:
+            meanwhile()
         for i, item in enumerate(items):
             yield i, fn(item)
         return
     futures: dict[Future, int] = {executor.submit(fn, item): i for i, item in enumerate(items)}
     try:
+        if meanwhile is not None:
+            meanwhile()
         for fut in as_completed(futures):
             try:
                 result = fut.result()

@@ -20,7 +20,6 @@ BLAS/OpenMP thread (:func:`dualarm_cli.runtime.parallel.limit_worker_threads`).
 from __future__ import annotations
 
 import logging
-import multiprocessing
 import os
 import pickle
 from collections.abc import Callable, Iterator, Sequence
@@ -36,6 +35,7 @@ from dualarm_cli.runtime.parallel import (
     check_scheduler,
     completed,
     connect_scheduler,
+    fork_context,
     ignore_interrupts,
     limit_worker_threads,
     stop_workers,
@@ -101,12 +101,6 @@ def _call_with(task: tuple[Callable[[Any, Any], Any], Any, Any]) -> Any:
     return fn(shared, item)
 
 
-def _context() -> multiprocessing.context.BaseContext:
-    """``fork`` where the platform offers it (workers inherit the set-up), else ``spawn``."""
-    methods = multiprocessing.get_all_start_methods()
-    return multiprocessing.get_context("fork" if "fork" in methods else "spawn")
-
-
 class SharedPool:
     """Where the items of one stage run: ``submit(fn, item)`` gives a future of
     ``fn(shared, item)``, computed at once in this process when ``jobs == 1``."""
@@ -133,7 +127,7 @@ def shared_pool(shared: Any, jobs: int) -> Iterator[SharedPool]:
         yield SharedPool(InlineExecutor(), shared)
         return
     executor = ProcessPoolExecutor(
-        max_workers=jobs, mp_context=_context(), initializer=_start_worker, initargs=(shared,)
+        max_workers=jobs, mp_context=fork_context(), initializer=_start_worker, initargs=(shared,)
     )
     clean = False
     try:
