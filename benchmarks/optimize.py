@@ -268,6 +268,7 @@ def trial_rows(fit, bounds: Bounds, repeats: int) -> list[dict]:
 
 def run(repeats: int) -> pd.DataFrame:
     """Medians over ``repeats``; columns of :data:`benchmarks.COLUMNS`."""
+    from benchmarks.optimize_workers import first_trial_rows as worker_rows
     from dualarm_cli.stages.plan import compute_plan
 
     q = compute_plan(PlanStageConfig()).waypoints.q_left
@@ -279,6 +280,7 @@ def run(repeats: int) -> pd.DataFrame:
         *first_call_rows(),
         *trial_rows(fit, bounds, repeats),
         first_trial_row(repeats),
+        *worker_rows(repeats),
         *scaling_rows(repeats),
     ]
     df = pd.DataFrame(rows)

@@ -1,4 +1,4 @@
-"""Bench rows of the optimize section: a worker's first trial and the GA's own share.
+"""Bench rows of the optimize section: a worker's first trial.
 
 * The first improved-GA trial in a worker process forked from a parent that loaded the
   compiled kernels first (:func:`dualarm_cli.trajectory.kernel_api.warm`, what
@@ -6,26 +6,19 @@
   against its later trials in that worker, and the same in a worker forked from a parent
   that had not (the kernels loaded by the worker's first trial). CPU seconds of the
   worker (``time.process_time``), so other processes on the machine do not enter.
-* Of one warm improved trial, the CPU seconds inside the fitness against the whole:
-  what is left is the GA's selection, crossover, mutation, elitism and the Newton
-  passes' bookkeeping (paper §3.2–3.3).
 
-Call :func:`rows` (``repeats`` trials per measurement); the lead's ``python -m benchmarks``
-section of the optimize stage can append them.
+:func:`first_trial_rows` gives them (``repeats`` later trials per worker); the optimize
+section appends them.
 """
 
 from __future__ import annotations
 
 import subprocess
 import sys
-import time
 
 import numpy as np
 
 from benchmarks.optimize import _row
-from dualarm_cli.optimize.esga import improved
-from dualarm_cli.optimize.params import GAParams
-from dualarm_cli.optimize.result import Bounds
 
 _WORKER = """
 import sys, time
@@ -85,45 +78,3 @@ def first_trial_rows(repeats: int) -> list[dict]:
             )
         )
     return rows
-
-
-class _Timed:
-    """The fitness with the CPU seconds spent inside it summed."""
-
-    def __init__(self, fit) -> None:
-        self.fit, self.seconds = fit, 0.0
-
-    def __call__(self, x):
-        t0 = time.process_time()
-        out = self.fit(x)
-        self.seconds += time.process_time() - t0
-        return out
-
-
-def fitness_share_rows(fit, repeats: int) -> list[dict]:
-    """CPU seconds inside the fitness of a warm improved trial against the whole trial."""
-    bounds, inside, whole = Bounds.uniform(fit.n_intervals, 0.05, 1.0), [], []
-    improved(fit, bounds, GAParams(), np.random.default_rng(0))  # warm
-    for seed in range(repeats):
-        timed = _Timed(fit)
-        t0 = time.process_time()
-        improved(timed, bounds, GAParams(), np.random.default_rng(seed))
-        whole.append(time.process_time() - t0)
-        inside.append(timed.seconds)
-    a, b = float(np.median(inside)), float(np.median(whole))
-    return [
-        _row(
-            "improved trial: cpu seconds inside the fitness",
-            a,
-            "cpu s",
-            "the whole trial",
-            b,
-            a / b,
-            f"{1 - a / b:.0%} of the trial in the GA's and the Newton passes' own NumPy",
-        )
-    ]
-
-
-def rows(fit, repeats: int) -> list[dict]:
-    """Every row of this module (``fit``: the eq (9) fitness of the paper's waypoints)."""
-    return [*first_trial_rows(repeats), *fitness_share_rows(fit, repeats)]
