@@ -118,7 +118,7 @@ def test_the_masters_samples_not_the_files_name_are_in_a_lifts_cache_key(tmp_pat
     def key(csv: str, q: np.ndarray):
         cfg = _cfg("motion.intervals_csv=null", f"motion.master_csv={tmp_path / csv}")
         timing = MasterTiming(np.full(2, 0.5), "master_csv", 0.0, 0.0, 0.0, q)
-        return run_keys(cfg, [(timing.intervals_s, cfg.runs[0])], "transport.run", timing)[0]
+        return run_keys(cfg, [(timing.intervals_s, cfg.runs[0])], "transport.run", timing=timing)[0]
 
     for name in ("a.csv", "b.csv"):
         (tmp_path / name).write_text("t,q1,q2,q3,q4,q5,q6,q7\n")
