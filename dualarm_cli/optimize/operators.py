@@ -24,34 +24,20 @@ def roulette(f: np.ndarray, rng: np.random.Generator) -> np.ndarray:
 
 
 def tournament(f: np.ndarray, max_copies: int, rng: np.random.Generator) -> np.ndarray:
-    """Binary tournament: N winners of random pairs, each candidate copied ≤ ``max_copies``.
-
-    Each slot draws an ordered pair of distinct candidates uniformly from those still
-    eligible (two uniforms per slot, drawn up front: the pair of ``rng.choice(eligible, 2,
-    replace=False)``); the first wins ties. The eligible set shrinks as candidates reach
-    the cap, so the slots run in order, over Python lists (N is a population: tens).
-    """
+    """Binary tournament: N winners of random pairs, each candidate copied ≤ ``max_copies``."""
     n = len(f)
-    fl = np.asarray(f, float).tolist()
-    draws = rng.random((n, 2)).tolist()
-    copies = [0] * n
-    eligible = list(range(n))
-    out = [0] * n
-    for slot, (u, w) in enumerate(draws):
-        m = len(eligible)
-        if m == 1:
+    copies = np.zeros(n, int)
+    out = np.empty(n, int)
+    for slot in range(n):
+        eligible = np.flatnonzero(copies < max_copies)
+        if len(eligible) == 1:
             winner = eligible[0]
         else:
-            ia = int(u * m)
-            ib = int(w * (m - 1))
-            ib += ib >= ia  # the second of two distinct picks
-            a, b = eligible[ia], eligible[ib]
-            winner = a if fl[a] <= fl[b] else b
+            a, b = rng.choice(eligible, size=2, replace=False)
+            winner = a if f[a] <= f[b] else b
         copies[winner] += 1
-        if copies[winner] >= max_copies:
-            eligible.remove(winner)
         out[slot] = winner
-    return np.array(out, int)
+    return out
 
 
 def _pairs(n: int, p: float, rng: np.random.Generator) -> np.ndarray:

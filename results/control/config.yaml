@@ -213,5 +213,153 @@ robustness:
   noise:
     q_std_rad: 0.0005
     dq_std_rad_s: 0.02
+  mismatch:
+    enabled: true
+    runs:
+    - blf
+    - blf_fair_pid
+    - pd
+    - computed_torque
+    cases:
+    - name: links_plus_10pct
+      link_mass_scale: 1.1
+      coulomb_friction_nm:
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      viscous_damping_nms_rad:
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      delay_steps: 0
+      torque_bias_nm:
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      torque_noise_std_nm: 0.0
+    - name: links_minus_10pct
+      link_mass_scale: 0.9
+      coulomb_friction_nm:
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      viscous_damping_nms_rad:
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      delay_steps: 0
+      torque_bias_nm:
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      torque_noise_std_nm: 0.0
+    - name: joint_friction
+      link_mass_scale: 1.0
+      coulomb_friction_nm:
+      - 2.0
+      - 2.0
+      - 1.0
+      - 1.0
+      - 0.5
+      - 0.2
+      - 0.2
+      viscous_damping_nms_rad:
+      - 2.0
+      - 2.0
+      - 1.0
+      - 1.0
+      - 0.5
+      - 0.2
+      - 0.2
+      delay_steps: 0
+      torque_bias_nm:
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      torque_noise_std_nm: 0.0
+    - name: delay_1_step
+      link_mass_scale: 1.0
+      coulomb_friction_nm:
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      viscous_damping_nms_rad:
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      delay_steps: 1
+      torque_bias_nm:
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      torque_noise_std_nm: 0.0
+    - name: torque_sensor
+      link_mass_scale: 1.0
+      coulomb_friction_nm:
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      viscous_damping_nms_rad:
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      - 0.0
+      delay_steps: 0
+      torque_bias_nm:
+      - 0.5
+      - 0.5
+      - 0.3
+      - 0.3
+      - 0.2
+      - 0.1
+      - 0.1
+      torque_noise_std_nm: 0.5
   include_extra_runs: true
 seed: 0

@@ -83,6 +83,9 @@ optimizer:
 motion:
   intervals_csv: results/optimize/table2/best_intervals.csv
   trial_intervals_csv: results/optimize/table2/trial_intervals.csv
+  gradient_intervals_csv: results/optimize/table2/gradient_intervals.csv
+  lifted_trial: median
+  counted_trials: best_scheme
   master_csv: null
   start_tolerance_rad: 0.001
   allow_limit_violations: false
@@ -151,12 +154,17 @@ box:
   load_ramp_s: 2.0
   estimate:
     lift_start_s: 0.1
-    lift_s: 0.4
-    lift_height_m: 0.006
+    lift_s: 0.6
+    lift_height_m: 0.0015
     integral_rate_rad_s: 6.0
-    measure_start_s: 2.4
-    measure_s: 0.5
-    feed_s: 0.7
+    measure_start_s: 2.8
+    measure_s: 0.4
+    feed_s: 0.6
+    force_rate_n_s: 30.0
+    lift_detect_m: 0.0002
+    offset_fade_start_s: 4.0
+    offset_fade_s: 1.0
+    load_feedforward: dynamics
 runs:
 - name: blf
   controller: blf
@@ -212,6 +220,15 @@ runs:
   required: false
   label: proposed at PD's linear gains, box weighed
   box_model: estimated
+- name: blf_fair_pid
+  controller: blf
+  settings: {}
+  gravity_compensation: true
+  gains: fair
+  blf_terms: adaptive_only
+  required: false
+  label: 'PID: the PD''s gains + the law''s leaky integral, half box'
+  box_model: half_at_grasp
 - name: pd_box_unknown
   controller: pd
   settings: {}
@@ -252,4 +269,153 @@ render:
     distance_m: 1.9
     azimuth_deg: -120.0
     elevation_deg: -20.0
+mismatch:
+  enabled: true
+  runs:
+  - blf
+  - blf_fair_pid
+  - pd
+  - computed_torque
+  - blf_fair_box_estimated
+  cases:
+  - name: links_plus_10pct
+    link_mass_scale: 1.1
+    coulomb_friction_nm:
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    viscous_damping_nms_rad:
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    delay_steps: 0
+    torque_bias_nm:
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    torque_noise_std_nm: 0.0
+  - name: links_minus_10pct
+    link_mass_scale: 0.9
+    coulomb_friction_nm:
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    viscous_damping_nms_rad:
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    delay_steps: 0
+    torque_bias_nm:
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    torque_noise_std_nm: 0.0
+  - name: joint_friction
+    link_mass_scale: 1.0
+    coulomb_friction_nm:
+    - 2.0
+    - 2.0
+    - 1.0
+    - 1.0
+    - 0.5
+    - 0.2
+    - 0.2
+    viscous_damping_nms_rad:
+    - 2.0
+    - 2.0
+    - 1.0
+    - 1.0
+    - 0.5
+    - 0.2
+    - 0.2
+    delay_steps: 0
+    torque_bias_nm:
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    torque_noise_std_nm: 0.0
+  - name: delay_1_step
+    link_mass_scale: 1.0
+    coulomb_friction_nm:
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    viscous_damping_nms_rad:
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    delay_steps: 1
+    torque_bias_nm:
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    torque_noise_std_nm: 0.0
+  - name: torque_sensor
+    link_mass_scale: 1.0
+    coulomb_friction_nm:
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    viscous_damping_nms_rad:
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    - 0.0
+    delay_steps: 0
+    torque_bias_nm:
+    - 0.5
+    - 0.5
+    - 0.3
+    - 0.3
+    - 0.2
+    - 0.1
+    - 0.1
+    torque_noise_std_nm: 0.5
 seed: 0

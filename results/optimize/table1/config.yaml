@@ -112,4 +112,25 @@ references:
   cma: true
   toppra: true
   toppra_grid_points: 1000
+  peers:
+    methods:
+    - es_log
+    - de
+    - dual_annealing
+    - random_search
+    budget: matched
+    budget_run: null
+    bootstrap_resamples: 2000
+    bootstrap_seed: 0
+    confidence: 0.95
+    es_offspring: 10
+    es_sigma0: 0.3
+    de_popsize: 15
+    random_batch: 1000
+  front: true
+  front_weights: 25
+  front_max_iterations: 3000
+  front_decades:
+  - 3.0
+  - 5.0
 seed: 0
