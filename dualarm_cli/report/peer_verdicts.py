@@ -108,7 +108,45 @@ def reading_rows(root: Path) -> list[Verdict]:
     return rows
 
 
+FRONT_DOCS = "docs/optimize.md#the-timejerk-front-and-the-trajectories-side-by-side"
+
+
+def front_rows(root: Path) -> list[Verdict]:
+    """Where each table's reported best lies against the time–jerk front of eq (9)
+    (``optimize/<table>/summary.json``, ``front``): on it, or dominated by it."""
+    rows = []
+    for table, label in LABELS.items():
+        front = (_json(root / "optimize" / table / "summary.json") or {}).get("front") or {}
+        where = (front.get("paper_best_against_front") or {}).get(table)
+        if not where:
+            continue
+        lo, hi = where["dominated_t_f_range_s"]
+        on_front = not where["every_reachable_pair_dominated"]
+        rows.append(
+            Verdict(
+                f"beyond: {label}'s reported best lies on the time–jerk front of eq (9) "
+                f"({table}/front.csv, the gradient optimizer over "
+                f"{front.get('weights', '?')} jerk weights)",
+                _fmt(where["paper_best"]),
+                f"{where['ratio']:.2f}× the front's f at the paper's weight "
+                f"({_fmt(where['front_min_fitness'])}); every (t_f, ∫jerk²) with f = "
+                f"{_fmt(where['paper_best'])} the front reaches is dominated by a front point "
+                f"(t_f {lo:.2f}–{hi:.2f} s)"
+                if not on_front
+                else f"{where['ratio']:.2f}× the front's f; not every pair dominated",
+                "yes" if on_front else "no",
+                FRONT_DOCS,
+            )
+        )
+    return rows
+
+
 def peer_rows(root: Path) -> list[Verdict]:
-    """Every peer verdict of a results folder: Tables 1–2, then each reading."""
+    """Every peer verdict of a results folder: Tables 1–2, each reading, the front."""
     root = Path(root)
-    return [*table_rows(root, "table1"), *table_rows(root, "table2"), *reading_rows(root)]
+    return [
+        *table_rows(root, "table1"),
+        *table_rows(root, "table2"),
+        *reading_rows(root),
+        *front_rows(root),
+    ]

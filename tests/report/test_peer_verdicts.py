@@ -111,3 +111,41 @@ def test_report_section_names_budget_and_rows(tmp_path):
     text = section_peers(tmp_path)
     assert "1000 evaluations (matched to improved)" in text
     assert "| es_log (peer)" in text and "| improved" in text
+
+
+def _front_summary(tmp_path, dominated: bool):
+    import json
+
+    folder = tmp_path / "optimize" / "table1"
+    folder.mkdir(parents=True)
+    where = {
+        "paper_best": 107.7,
+        "front_min_fitness": 16.8,
+        "ratio": 107.7 / 16.8,
+        "dominated_t_f_range_s": [3.3, 10.4],
+        "every_reachable_pair_dominated": dominated,
+    }
+    summary = {"front": {"weights": 25, "paper_best_against_front": {"table1": where}}}
+    (folder / "summary.json").write_text(json.dumps(summary))
+    return tmp_path
+
+
+def test_the_front_row_says_whether_the_papers_best_is_dominated(tmp_path):
+    from dualarm_cli.report.peer_verdicts import front_rows
+
+    (row,) = front_rows(_front_summary(tmp_path, dominated=True))
+    assert row.holds == "no" and "6.41×" in row.ours and "3.30–10.40 s" in row.ours
+    assert row.paper == "107.7"
+
+
+def test_the_front_row_holds_when_some_pair_is_not_dominated(tmp_path):
+    from dualarm_cli.report.peer_verdicts import front_rows
+
+    (row,) = front_rows(_front_summary(tmp_path, dominated=False))
+    assert row.holds == "yes"
+
+
+def test_no_front_no_row(tmp_path):
+    from dualarm_cli.report.peer_verdicts import front_rows
+
+    assert front_rows(tmp_path) == []
