@@ -3,7 +3,7 @@
 Read from a results folder: ``optimize/<table>/peers.csv`` (every run's median over the
 trials and the peers' budget, :mod:`dualarm_cli.stages.optimize.peers`), its
 ``summary.json`` (which run the budget was matched to) and, for the readings of
-§3.2–3.3, ``readings/readings.csv`` beside Table 1's ``history.csv``. A reading spends
+§3.2–3.3, ``readings/readings.csv`` beside Table 1's ``history_references.csv``. A reading spends
 its own number of evaluations; the peers' histories are best-so-far against evaluations
 (an anytime value: the peers' runs do not depend on their budget until they stop), so a
 reading is compared with the peers' median best-so-far at the reading's own median
@@ -73,7 +73,7 @@ def reading_rows(root: Path) -> list[Verdict]:
     """One row per reading of §3.2–3.3 (scheme 1, Table 1's row): its median against the
     peers' best-so-far at its own median evaluations (Table 1's peers)."""
     readings = _csv(root / "readings" / "readings.csv")
-    history = _csv(root / "optimize" / "table1" / "history.csv")
+    history = _csv(root / "optimize" / "table1" / "history_references.csv")
     summary = _json(root / "optimize" / "table1" / "summary.json") or {}
     budget = (summary.get("peers") or {}).get("budget")
     if readings is None or history is None or not budget or "evaluations" not in history:

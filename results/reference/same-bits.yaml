@@ -32,5 +32,12 @@ tables:
       evaluations: {class: iterations}
   "optimize/*/table*.csv": {class: converging, key: [run, test]}
   # the speed claim's figure is a timing (the machine's load); its verdict is compared
+  # one entry per improvement: the gradient optimizer's count moves with the code path
+  "optimize/*/history_references.csv": {class: skip}
+  "optimize/*/front.csv": {class: converging, key: [weight_jerk], columns: {evaluations: {class: iterations}}}
+  "optimize/*/peer_trajectories.csv":
+    class: converging
+    key: [method, test]
+    columns: {evaluations: {class: iterations}}
   "verdicts.csv": {class: same_bits, key: [claim], columns: {ours: {class: skip}}}
   "*": {class: same_bits}

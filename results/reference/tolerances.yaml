@@ -94,6 +94,24 @@ tables:
     # a population's mean is its outliers' (penalized individuals): over seeds its median
     # per generation moved up to 6.4×, so only its first generations are compared (early)
     columns: {avg_fitness: {class: skip}}
+  # the references' and peers' histories: one entry per improvement, so their number moves
+  # with the machine's last bits; their end points are in trials.csv and peers.csv
+  "optimize/*/history_references.csv": {class: skip}
+  "optimize/*/peers.csv":
+    class: statistic
+    key: [run]
+    group: [run]
+    columns: {evaluations: {class: evaluations}, budget: {class: evaluations}}
+  # L-BFGS-B from the gradient optimum along the weights: a converging value, like it
+  "optimize/*/front.csv":
+    class: converging
+    key: [weight_jerk]
+    columns: {evaluations: {class: evaluations}}
+  "optimize/*/peer_trajectories.csv":
+    class: statistic
+    key: [method, test]
+    group: [method]
+    columns: {evaluations: {class: evaluations}}
   "optimize/*/trial_intervals.csv":
     class: statistic
     key: [run, test, index]

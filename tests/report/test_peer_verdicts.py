@@ -62,7 +62,7 @@ def _write(root, improved: float, es: float, readings=None):
         for t in (1, 2, 3)
         for n, v in ((100, 300.0), (500, 60.0), (1000, es))
     ]
-    pd.DataFrame(hist).to_csv(folder / "history.csv", index=False)
+    pd.DataFrame(hist).to_csv(folder / "history_references.csv", index=False)
     if readings is not None:
         (root / "readings").mkdir()
         pd.DataFrame(

@@ -52,7 +52,14 @@ def _ga(res: OptimizeResult) -> list:
 def written_tables(res: OptimizeResult) -> dict[str, pd.DataFrame]:
     """The stage's tables by file name (no extension), as :func:`write_outputs` writes them."""
     cfg, ga = res.cfg, _ga(res)
-    out = {"trials": res.table, "history": history_table(res.outcomes)}
+    every = history_table(res.outcomes)
+    side = every["run"].map(is_side).astype(bool)
+    # the GA-side runs' histories (one entry per generation for the paper's GAs), and the
+    # references' and peers' apart: theirs are one entry per improvement, so how many
+    # entries a trial has moves with the last bits of the machine
+    out = {"trials": res.table, "history": every[~side].reset_index(drop=True)}
+    if side.any():
+        out["history_references"] = every[side].reset_index(drop=True)
     if cfg.experiment.table != "none":
         out[cfg.experiment.table] = paper_table(res.table)
     if len(res.peers):
