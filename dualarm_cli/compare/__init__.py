@@ -155,7 +155,8 @@ def _first_rows(name: str, ref: pd.DataFrame, ours: pd.DataFrame, rule, tol, rep
         return  # reported as a missing column already
 
     def head(df: pd.DataFrame) -> pd.DataFrame:
-        return df[pd.to_numeric(df[first.column], errors="coerce") <= first.until]
+        rows = df[pd.to_numeric(df[first.column], errors="coerce") <= first.until]
+        return rows.drop(columns=[c for c in first.exclude if c in rows.columns])
 
     sub = rule.model_copy(
         update={"class_name": first.class_name, "group": None, "first": None, "columns": {}}

@@ -168,6 +168,12 @@ class FirstRowsRule(StrictModel):
     column: ColumnName = Field(description="A numeric column of the table (generation).")
     until: int = Field(ge=0, le=10**9, description="Rows with column <= until.")
     class_name: ClassName = Field(alias="class")
+    exclude: tuple[ColumnName, ...] = Field(
+        (),
+        max_length=64,
+        description="Columns not held value by value in these rows (e.g. an evaluation "
+        "count, which a Newton step's fork moves by a few from the first generation on).",
+    )
 
 
 class TableRule(StrictModel):

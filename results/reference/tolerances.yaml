@@ -90,10 +90,12 @@ tables:
     class: statistic
     key: [run, test, generation]
     group: [run, generation]
-    first: {column: generation, until: 1, class: early}
+    # the evaluation count: a minimizing Newton step forks it by a few from generation 1
+    # (measured under nofma: 1121 -> 1123), so it is held by its spread only
+    first: {column: generation, until: 1, class: early, exclude: [evaluations]}
     # a population's mean is its outliers' (penalized individuals): over seeds its median
     # per generation moved up to 6.4×, so only its first generations are compared (early)
-    columns: {avg_fitness: {class: skip}}
+    columns: {avg_fitness: {class: skip}, evaluations: {class: evaluations}}
   # the references' and peers' histories: one entry per improvement, so their number moves
   # with the machine's last bits; their end points are in trials.csv and peers.csv
   "optimize/*/history_references.csv": {class: skip}
@@ -102,11 +104,15 @@ tables:
     key: [run]
     group: [run]
     columns: {evaluations: {class: evaluations}, budget: {class: evaluations}}
-  # L-BFGS-B from the gradient optimum along the weights: a converging value, like it
+  # L-BFGS-B from the gradient optimum along the weights, at the CI's 500 iterations per
+  # weight: the large-weight end does not converge (measured under nofma: fitness there
+  # 73.6 -> 101.5, t_f 8.57 -> 10.07 s; the iteration count at w2 = 1 83 -> 3), so the
+  # front is compared by its spread
   "optimize/*/front.csv":
-    class: converging
+    class: statistic_wide
     key: [weight_jerk]
-    columns: {evaluations: {class: evaluations}}
+    group: []
+    columns: {evaluations: {class: skip}}
   "optimize/*/peer_trajectories.csv":
     class: statistic
     key: [method, test]

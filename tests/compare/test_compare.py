@@ -18,6 +18,7 @@ from compare_support import compare, edit, failures, make_dirs, tolerances
 
 from dualarm_cli.compare import compare_dirs
 from dualarm_cli.compare.read import find_tables
+from dualarm_cli.config.tolerances import load_tolerances
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -47,7 +48,15 @@ def test_the_committed_reference_and_its_tolerances_match_themselves():
     ref = ROOT / "results" / "reference"
     report = compare_dirs(ref, ref)
     assert not report.regressed, report.findings
-    assert report.tables == len(find_tables(ref))
+    tol = load_tolerances(ref)
+    compared = [
+        name
+        for name in find_tables(ref)
+        if not (
+            tol.table_rule(name).skip or tol.resolve(tol.table_rule(name).class_name).mode == "skip"
+        )
+    ]
+    assert 0 < report.tables == len(compared)
 
 
 def test_a_change_beyond_tolerance_fails_and_is_named(dirs):

@@ -96,3 +96,22 @@ def test_a_first_column_the_reference_lacks_is_one_line(dirs):
     tolerances(ref, RULES.replace("column: generation, until", "column: gen, until"))
     res = compare(run, ref)
     assert res.exit_code == 2 and "first.column 'gen' not in the reference table" in res.output
+
+
+def test_an_excluded_column_is_held_by_the_statistic_only(tmp_path: Path):
+    """A count forked by a few in generation 1 passes when the first rule excludes it,
+    and fails by value when it does not."""
+
+    def with_counts(counts: list[int]) -> pd.DataFrame:
+        df = _history([610.0, 520.0, 410.0])
+        df["evaluations"] = [*counts, 30, 1100, 2000]
+        return df
+
+    for exclude, expected in (("", 1), (", exclude: [evaluations]", 0)):
+        ref, run = tmp_path / f"ref{expected}", tmp_path / f"run{expected}"
+        ref.mkdir()
+        run.mkdir()
+        with_counts([30, 1121, 2000]).to_csv(ref / "history.csv", index=False)
+        with_counts([30, 1123, 2000]).to_csv(run / "history.csv", index=False)
+        tolerances(ref, RULES.replace("class: early}", f"class: early{exclude}}}"))
+        assert len(failures(compare_dirs(run, ref))) == expected
