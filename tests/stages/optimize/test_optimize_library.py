@@ -41,7 +41,14 @@ def test_tables_equal_the_written_csvs_and_figures_write_nothing(tmp_path):
     assert (timings["table"] == "trials").any()
     before = set(tmp_path.rglob("*"))
     figures = res.figures()
-    assert set(figures) == {"figure_5", "figure_7a", "figure_7b", "figure_7c"}
+    assert set(figures) == {
+        "figure_5",
+        "figure_convergence",
+        "figure_7a",
+        "figure_7b",
+        "figure_7c",
+        "figure_front",
+    }
     assert all(isinstance(f, plt.Figure) for f in figures.values())
     assert set(tmp_path.rglob("*")) == before
     for f in figures.values():
