@@ -238,10 +238,16 @@ def beyond_rows(root: Path) -> list[Verdict]:
     rows = []
     c = (_json(root / "control" / "summary.json") or {}).get("fair_gains") or {}
     for name, f in c.items():
-        cases = f.get("cases", {})
-        wins = f.get("fair_wins_in", [])
-        nominal = cases.get("nominal", {})
         peers = f.get("peers", {})
+        # only the cases both laws ran in (the plant-mismatch cases run neither the law at
+        # the PD's gains nor, in every profile, each of its peers)
+        cases = {
+            k: v
+            for k, v in f.get("cases", {}).items()
+            if peers.get("fair") in v and peers.get("pd") in v
+        }
+        wins = [w for w in f.get("fair_wins_in", []) if w in cases]
+        nominal = cases.get("nominal", {})
         e_fair = (nominal.get(peers.get("fair"), {}) or {}).get("max_abs_e1_rad")
         e_pd = (nominal.get(peers.get("pd"), {}) or {}).get("max_abs_e1_rad")
         rows.append(
