@@ -34,7 +34,16 @@ tables:
   # the speed claim's figure is a timing (the machine's load); its verdict is compared
   # one entry per improvement: the gradient optimizer's count moves with the code path
   "optimize/*/history_references.csv": {class: skip}
-  "optimize/*/front.csv": {class: converging, key: [weight_jerk], columns: {evaluations: {class: iterations}}}
+  # the front's large-weight end does not converge in the CI's iterations, so its bits follow
+  # the code path (measured under sse: t_f at w2 = 1e5 8.57 -> 9.31 s); it is compared with the
+  # reference by its spread (tolerances.yaml), not bit for bit
+  "optimize/*/front.csv": {class: skip}
+  # the references' rows (gradient, CMA-ES) converge like their trials: 730 -> 856 evaluations
+  # under sse, f within 1.3e-6; the GA and peer rows stay identical
+  "optimize/*/peers.csv":
+    class: converging
+    key: [run]
+    columns: {evaluations: {class: iterations}}
   "optimize/*/peer_trajectories.csv":
     class: converging
     key: [method, test]
