@@ -23,6 +23,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+from transport_support import TINY_LIFT
 
 ROOT = Path(__file__).resolve().parents[2]
 #: What a wheel is built from.
@@ -36,17 +37,7 @@ GA = [
     "references.gradient=false",
     "references.toppra=false",
 ]
-LIFT = [
-    "motion.time_scale=0.15",
-    "motion.hold_before_s=0.5",
-    "motion.hold_after_s=0.2",
-    "box.settle_s=0.2",
-    "box.load_ramp_start_s=0.1",
-    "box.load_ramp_s=0.3",
-    "render.enabled=false",
-    "baseline_run=null",
-    "runs=[{name: blf, controller: blf}]",
-]
+LIFT = TINY_LIFT
 CONTROL = [
     "runs=[{name: pd, controller: pd}, {name: blf, controller: blf}, "
     "{name: computed_torque, controller: computed_torque}]",

@@ -22,6 +22,19 @@ ROOT = Path(__file__).resolve().parents[2]
 EXPERIMENT = str(ROOT / "experiments/transport.yaml")
 #: Table 2's best intervals, a frozen copy of results/optimize/table2/best_intervals.csv.
 INTERVALS = str(ROOT / "tests/data/best_intervals.csv")
+#: One run of a very short lift (the master path 6.7× faster than optimized, short holds,
+#: no rendering): what the library and installed-wheel tests lift.
+TINY_LIFT = [
+    "motion.time_scale=0.15",
+    "motion.hold_before_s=0.5",
+    "motion.hold_after_s=0.2",
+    "box.settle_s=0.2",
+    "box.load_ramp_start_s=0.1",
+    "box.load_ramp_s=0.3",
+    "render.enabled=false",
+    "baseline_run=null",
+    "runs=[{name: blf, controller: blf}]",
+]
 #: A shortened lift: 1 s hold (the box share taken up from 0.1 to 0.7 s), the full 0.3 m
 #: master path 2.5× faster than optimized (≈ 4.8 s), 1 s hold.
 SHORT = [

@@ -88,7 +88,7 @@ def _one_figure_7(t, left, right, vmax, amax, letter):
     return figure_7(t, left, right, vmax, amax, letter)[0]
 
 
-def figure_tasks(res: OptimizeResult) -> list[FigureTask]:
+def figure_tasks(res: OptimizeResult, every: pd.DataFrame | None = None) -> list[FigureTask]:
     """Figure 5 or 6 (its table's; ``figure_fitness`` without one), the convergence figure
     (every method's best against evaluations), Figure 7 (a)–(c) and the front's figure."""
     from dualarm_cli.report.figures.convergence import figure_convergence
@@ -96,7 +96,8 @@ def figure_tasks(res: OptimizeResult) -> list[FigureTask]:
 
     cfg = res.cfg
     name = FIGURE_OF_TABLE[cfg.experiment.table]
-    every = history_table(res.outcomes)
+    if every is None:  # every method's history (the writer passes the one it wrote)
+        every = history_table(res.outcomes)
     hist = generation_history(every)
     title = name.replace("_", " ").capitalize() + ": fitness per generation"
     paper_rows = {r: paper.TABLES[r] for r in hist.get("run", []) if r in paper.TABLES}
@@ -124,10 +125,12 @@ def write_outputs(run, res: OptimizeResult) -> None:
     from dualarm_cli.report.figures.drawing import draw_figure
     from dualarm_cli.runtime.pool import default_jobs, map_shared
 
-    for name, df in written_tables(res).items():
+    tables = written_tables(res)
+    for name, df in tables.items():
         fmt = MARKDOWN_FORMAT.get(name)
         run.write_table(name, df, markdown=fmt is not None, floatfmt=fmt or ".6g")
-    tasks = [(task, run.figure_paths(task.name)) for task in figure_tasks(res)]
+    every = pd.concat([tables["history"], tables.get("history_references")], ignore_index=True)
+    tasks = [(task, run.figure_paths(task.name)) for task in figure_tasks(res, every)]
     # each figure is a function of its arrays alone: drawn in worker processes (text
     # layout and rendering are most of this stage's time once the trials are cached)
     map_shared(draw_figure, None, tasks, default_jobs())

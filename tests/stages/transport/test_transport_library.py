@@ -7,7 +7,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 import pytest
-from transport_support import EXPERIMENT, INTERVALS
+from transport_support import EXPERIMENT, INTERVALS, TINY_LIFT
 
 import dualarm_cli as da
 from dualarm_cli.config.base import load_config
@@ -17,19 +17,7 @@ from dualarm_cli.runtime.io import open_run
 from dualarm_cli.stages.transport.outputs import write_outputs
 from dualarm_cli.stages.transport.run import read_intervals
 
-#: One run of a very short lift (the master path 6.7× faster than optimized, short holds).
-TINY = [
-    f"motion.intervals_csv={INTERVALS}",
-    "motion.time_scale=0.15",
-    "motion.hold_before_s=0.5",
-    "motion.hold_after_s=0.2",
-    "box.settle_s=0.2",
-    "box.load_ramp_start_s=0.1",
-    "box.load_ramp_s=0.3",
-    "render.enabled=false",
-    "baseline_run=null",
-    "runs=[{name: blf, controller: blf}]",
-]
+TINY = [f"motion.intervals_csv={INTERVALS}", *TINY_LIFT]
 
 
 def _cfg(*extra: str) -> TransportStageConfig:
