@@ -3,8 +3,9 @@
 For each controller of the default experiment, the median over ``repeats`` of simulated
 time over wall time of the nominal run (controller in the loop, every check on), against
 the baseline of MuJoCo stepping the same model for the same number of steps with zero
-torque, and the median cost of one controller call outside the loop (for the proposed law
-also with its NumPy reference, ``DUALARM_KERNEL=numpy``).
+torque (one such run beside each run of a controller), and the median cost of one
+controller call outside the loop (for the proposed law also with its NumPy reference,
+``DUALARM_KERNEL=numpy``).
 """
 
 from __future__ import annotations
@@ -62,17 +63,15 @@ def run(repeats: int) -> pd.DataFrame:
     setup = prepare(cfg)
     runs = {r.name: r for r in cfg.runs}
     n = setup.settings.n_steps
-    base = float(np.median([_zero_torque_rtf(cfg, n) for _ in range(repeats)]))
     rows = []
     for name in RUNS:
-        rtf = float(
-            np.median(
-                [
-                    run_case(setup, runs[name], Case("nominal")).real_time_factor
-                    for _ in range(repeats)
-                ]
-            )
-        )
+        # each run paired with a zero-torque run beside it, so that a drift of the
+        # machine's speed (a shared host's neighbours) hits both
+        rtfs, bases = [], []
+        for _ in range(repeats):
+            bases.append(_zero_torque_rtf(cfg, n))
+            rtfs.append(run_case(setup, runs[name], Case("nominal")).real_time_factor)
+        rtf, base = float(np.median(rtfs)), float(np.median(bases))
         rows.append(
             {
                 "section": "control",

@@ -13,9 +13,11 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from dualarm_cli.control import pd_kernel
 from dualarm_cli.control.base import check_reference
 from dualarm_cli.control.reference import ErrorBounds, JointReference
 from dualarm_cli.robot.model import Arm
+from dualarm_cli.runtime.kernel_switch import use_numba
 
 
 @dataclass(frozen=True)
@@ -64,9 +66,19 @@ class ComputedTorqueController:
         check_reference(reference, self.dof)
         self._q_d, self._dq_d, self._ddq_d = reference.q, reference.dq, reference.ddq
         self._a, self._e = np.empty(self.dof), np.empty(self.dof)
+        self._tau = np.empty(self.dof)
+        self._kernels = pd_kernel.compiled() if use_numba() else None
 
     def torque(self, k: int, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
         a, e = self._a, self._e
+        if self._kernels is not None:  # compiled: the same bits as the NumPy lines below
+            _, acceleration, add_product = self._kernels
+            acceleration(k, q, dq, self._q_d, self._dq_d, self._ddq_d, -self.kp, -self.kd, a)
+            tau = pin.rnea(self.arm.model, self.arm.data, q, dq, a)
+            if self.damping is None:
+                return tau
+            add_product(tau, self.damping, dq, self._tau)
+            return self._tau
         np.subtract(q, self._q_d[k], out=e)
         np.multiply(-self.kp, e, out=a)
         np.subtract(dq, self._dq_d[k], out=e)

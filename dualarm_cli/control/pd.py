@@ -17,9 +17,14 @@ from typing import NamedTuple
 import numpy as np
 import pinocchio as pin
 
+from dualarm_cli.control import pd_kernel
 from dualarm_cli.control.base import check_reference
 from dualarm_cli.control.reference import ErrorBounds, JointReference
 from dualarm_cli.robot.model import Arm
+from dualarm_cli.runtime.kernel_switch import use_numba
+
+#: The gravity argument of the compiled law when the controller adds none.
+_NO_GRAVITY = np.empty(0)
 
 
 class PDGains(NamedTuple):
@@ -75,9 +80,19 @@ class PDController:
         check_reference(reference, self.dof)
         self._q_d, self._dq_d = reference.q, reference.dq
         self._e, self._tau = np.empty(self.dof), np.empty(self.dof)
+        self._step = pd_kernel.compiled()[0] if use_numba() else None
 
     def torque(self, k: int, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
-        e, tau = self._e, self._tau
+        step, tau = self._step, self._tau
+        if step is not None:  # the compiled law: the same bits as the NumPy lines below
+            g = (
+                _NO_GRAVITY
+                if self.gravity is None
+                else pin.computeGeneralizedGravity(self.gravity.model, self.gravity.data, q)
+            )
+            step(k, q, dq, self._q_d, self._dq_d, self._neg_kp, self._neg_kd, g, tau)
+            return tau
+        e = self._e
         np.subtract(q, self._q_d[k], out=e)
         np.multiply(self._neg_kp, e, out=tau)
         np.subtract(dq, self._dq_d[k], out=e)

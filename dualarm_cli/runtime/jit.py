@@ -7,6 +7,12 @@ the GIL released. The machine code is cached on disk beside the kernel's source 
 process pays the compilation once per install; where no cache folder can be written (a
 read-only install) the kernel is compiled in memory at each start instead, with a warning.
 
+Numba keys a cached kernel to its own source file only, yet the machine code of a kernel
+holds the kernels it calls from other files (the fitness calls the knot system's): after
+an edit or an upgrade of one of those alone, the cache would hand back the old arithmetic.
+So every kernel's cache entry is keyed to all the ``.py`` files of its folder
+(:func:`_folder_stamp`); a change to any of them recompiles the folder's kernels once.
+
 Which backend runs — the compiled kernels or their NumPy references — is chosen by
 :mod:`dualarm_cli.runtime.kernel_switch`, not here. A module that holds kernels is imported
 only when a kernel is first called, so that importing the package does not import numba.
@@ -16,6 +22,7 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Callable
+from pathlib import Path
 
 import numba
 
@@ -27,7 +34,7 @@ def kernel(func: Callable) -> Callable:
     are the dispatchers themselves. The plain function stays at ``.py_func``.
     """
     try:
-        return numba.njit(cache=True, nogil=True)(func)
+        dispatcher = numba.njit(cache=True, nogil=True)(func)
     except RuntimeError as exc:  # numba found no writable cache folder for this file
         warnings.warn(
             f"numba cannot cache {func.__module__}.{func.__qualname__} ({exc}); "
@@ -36,3 +43,29 @@ def kernel(func: Callable) -> Callable:
             stacklevel=2,
         )
         return numba.njit(cache=False, nogil=True)(func)
+    _key_to_folder(dispatcher, func)
+    return dispatcher
+
+
+def _folder_stamp(source: Path) -> tuple:
+    """(name, mtime, size) of every ``.py`` file beside ``source``, sorted."""
+    stamps = []
+    for path in sorted(source.parent.glob("*.py")):
+        st = path.stat()
+        stamps.append((path.name, st.st_mtime, st.st_size))
+    return tuple(stamps)
+
+
+def _key_to_folder(dispatcher, func: Callable) -> None:
+    """Makes the dispatcher's cache entry valid only for the folder's current sources.
+
+    Numba compares the stamp stored in a cache index with ``_source_stamp`` of the
+    dispatcher's index file (its own file's mtime and size); adding the folder's stamps
+    to it invalidates the entry when any file of the folder changes. Where a numba
+    version keeps the stamp elsewhere, caching goes on as numba does it.
+    """
+    index = getattr(getattr(dispatcher, "_cache", None), "_cache_file", None)
+    if index is None or not hasattr(index, "_source_stamp"):
+        return
+    source = Path(func.__code__.co_filename)
+    index._source_stamp = (index._source_stamp, _folder_stamp(source))

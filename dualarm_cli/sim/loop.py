@@ -104,16 +104,26 @@ def control_loop(
     """
     check, clip, step = kernels.log_and_check, kernels.log_and_clip, mujoco.mj_step
     counts, w0, w1, w2, warn0 = warn
+    counts = memoryview(counts)  # Python ints: a third of the cost of NumPy scalars
     hook = on_step is not None and on_step_every > 0
-    single = len(slots) == 1
     s0 = slots[0]
+    # the common case (one slot, both arms stacked, no noise or disturbance) runs inline
+    # with every name bound here: no per-slot Python call in the loop
+    inline = len(slots) == 1 and s0.noise_q is None and s0.disturbance is None
+    q, dq, band, log, torque = s0.q, s0.dq, s0.band, s0.log, s0.torque
+    limits, ctrl, shape = s0.limits, s0.ctrl, s0.ctrl.shape
     k = 0
     try:
         for k in range(n):
-            if single:  # the common case: one slot (both arms stacked), no inner loops
-                if not check(k, s0.q, s0.dq, s0.band, s0.log):
+            if inline:
+                if not check(k, q, dq, band, log):
                     _raise_state(s0, k)
-                _actuate(s0, k, clip)
+                tau = torque(k, q, dq)
+                if not _fits(tau, shape):
+                    tau = _as_torque(s0, k, tau)  # the compiled clip trusts dtype and length
+                j = clip(k, tau, log, limits, ctrl)
+                if j != -1:
+                    _raise_torque(s0, j)
             else:
                 # every slot's state is logged before any check can fail
                 ok = [check(k, s.q, s.dq, s.band, s.log) for s in slots]
@@ -145,20 +155,32 @@ def _actuate(s: Slot, k: int, clip) -> None:
         np.add(s.q, s.noise_q[k], out=s.qm)
         np.add(s.dq, s.noise_dq[k], out=s.dqm)
         tau = s.torque(k, s.qm, s.dqm)
-    if not (
-        type(tau) is np.ndarray
-        and tau.dtype == np.float64
-        and tau.shape == s.ctrl.shape
-        and tau.flags.c_contiguous
-    ):
+    if not _fits(tau, s.ctrl.shape):
         tau = _as_torque(s, k, tau)  # the compiled clip trusts its dtype and length
     j = clip(k, tau, s.log, s.limits, s.ctrl)
-    if j == SIZE_MISMATCH:
-        raise ModelError(f"task {s.name!r}: the logs or torque limits do not fit the slot")
-    if j >= 0:
-        raise CheckFailedError("nan", s, j, "controller returned a non-finite torque")
+    if j != -1:
+        _raise_torque(s, j)
     if s.disturbance is not None:
         s.qfrc[:] = s.disturbance[k]
+
+
+def _fits(tau, shape: tuple[int, ...]) -> bool:
+    """Whether ``tau`` is what the compiled clip takes as it is: C-contiguous float64 of
+    the slot's shape."""
+    return (
+        type(tau) is np.ndarray
+        and tau.dtype == np.float64
+        and tau.shape == shape
+        and tau.flags.c_contiguous
+    )
+
+
+def _raise_torque(s: Slot, j: int) -> None:
+    """What the clip's return ``j`` (not −1) means: sizes that disagree, or joint j's
+    torque is not finite."""
+    if j == SIZE_MISMATCH:
+        raise ModelError(f"task {s.name!r}: the logs or torque limits do not fit the slot")
+    raise CheckFailedError("nan", s, j, "controller returned a non-finite torque")
 
 
 def _as_torque(s: Slot, k: int, tau) -> np.ndarray:

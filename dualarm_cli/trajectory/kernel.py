@@ -32,6 +32,7 @@ from dualarm_cli.trajectory.kernel_api import (
     W_VELOCITY,
 )
 from dualarm_cli.trajectory.kernel_band import _assemble, _cholesky, _solve
+from dualarm_cli.trajectory.kernel_lanes import LANES, _assemble_lanes, _cholesky_lanes
 
 
 @kernel
@@ -104,8 +105,80 @@ def _scale_columns(C, factor):  # pragma: no cover
 
 
 @kernel
+def _row_parts(
+    hb, inv_h0, knots, qt, tables, scalars, program, work, stack, out, b
+):  # pragma: no cover
+    """Eq (9) and its parts of one interval vector from its solved knot values.
+
+    ``knots`` (2J, n + 1): v (rows j) and a (rows J + j) of joint j at knots 0..n;
+    ``inv_h0`` (n,) = 1/h; ``work`` (10, J·n) and ``stack`` scratch; ``out[:, b]``
+    receives (f, t_f, S2, Pv, Pa).
+    """
+    n = hb.shape[0]
+    J = qt.shape[0]
+    K = (tables.shape[1] - 9) // 2
+    bv, ba, bj = tables[:, 6 : 6 + K], tables[:, 6 + K : 6 + 2 * K], tables[:, 6 + 2 * K :]
+    C = work[:6]
+    inv_r, acc_v, acc_a, jr = work[6], work[7], work[8], work[9]
+    # Hermite coordinates ũ / h of every column r = j·n + i (joint j, piece i), with
+    # ũ = (q_i, q_i+1, h v_i, h v_i+1, h² a_i, h² a_i+1) as in bspline.piece_vectors,
+    # laid out (6, J·n) so that the loops run along the pieces; the sums over columns
+    # below keep the reference's piece-major order.
+    for j in range(J):
+        for i in range(n):
+            r = j * n + i
+            hi, inv = hb[i], inv_h0[i]
+            hh = hi * hi
+            C[0, r] = qt[j, i] * inv
+            C[1, r] = qt[j, i + 1] * inv
+            C[2, r] = hi * knots[j, i] * inv
+            C[3, r] = hi * knots[j, i + 1] * inv
+            C[4, r] = hh * knots[J + j, i] * inv
+            C[5, r] = hh * knots[J + j, i + 1] * inv
+            inv_r[r] = inv
+    _sample_penalty(C, bv, scalars[VMAX], acc_v)
+    _scale_columns(C, inv_r)
+    _sample_penalty(C, ba, scalars[AMAX], acc_a)
+    _scale_columns(C, inv_r)
+    jr[:] = 0.0
+    for g in range(3):
+        b0, b1, b2 = bj[0, g], bj[1, g], bj[2, g]
+        b3, b4, b5 = bj[3, g], bj[4, g], bj[5, g]
+        wg = scalars[GAUSS0 + g]
+        for r in range(C.shape[1]):
+            x = C[0, r] * b0 + C[1, r] * b1 + C[2, r] * b2
+            x = x + C[3, r] * b3 + C[4, r] * b4 + C[5, r] * b5
+            jr[r] += x * x * wg
+    s2 = pv = pa = 0.0
+    for i in range(n):
+        piece = 0.0
+        for j in range(J):
+            r = j * n + i
+            piece += jr[r]
+            pv += acc_v[r]
+            pa += acc_a[r]
+        s2 += piece * hb[i]
+    t_f = _pairwise_sum(hb, program, stack)
+    total = scalars[W_TIME] * (t_f * t_f) + scalars[W_JERK] * s2
+    total = total + scalars[W_VELOCITY] * pv + scalars[W_ACCELERATION] * pa
+    out[0, b], out[1, b], out[2, b], out[3, b], out[4, b] = total, t_f, s2, pv, pa
+
+
+@kernel
+def _valid(hb):  # pragma: no cover
+    """Every interval a finite number > 0."""
+    ok = True
+    for i in range(hb.shape[0]):
+        ok = ok and 0.0 < hb[i] < np.inf
+    return ok
+
+
+@kernel
 def _fitness_rows(h, q, tables, scalars, program, out):  # pragma: no cover
     """Eq (9) and its parts for every row of ``h``.
+
+    A lone row takes the one-vector path of :mod:`.kernel_band`; a batch is assembled and
+    factored ``LANES`` rows at a time (:mod:`.kernel_lanes`). Both give the same bits.
 
     Args:
         h: Intervals [s], (B, n), n ≥ 2.
@@ -124,81 +197,62 @@ def _fitness_rows(h, q, tables, scalars, program, out):  # pragma: no cover
     """
     B, n = h.shape
     J = q.shape[1]
-    K = (tables.shape[1] - 9) // 2
     Kmat = tables[:, :6]
-    bv, ba, bj = tables[:, 6 : 6 + K], tables[:, 6 + K : 6 + 2 * K], tables[:, 6 + 2 * K :]
-    vmax, amax = scalars[VMAX], scalars[AMAX]
-    N, R = 2 * (n - 1), n * J
-    inv_h = np.empty((4, n))
-    ab = np.empty((4, N))
-    dinv = np.empty(N)
-    y = np.empty((N, J))
+    N = 2 * (n - 1)
     knots = np.zeros((2 * J, n + 1))  # v, a of joint j at knots 0..n (rows j, J + j)
     qt = np.ascontiguousarray(q.T)
-    C = np.empty((6, R))
-    inv_r = np.empty(R)
-    acc_v = np.empty(R)
-    acc_a = np.empty(R)
-    jr = np.empty(R)
+    work = np.empty((10, n * J))
     stack = np.empty(program.shape[0] + 1)
-    failed = 0
-    for b in range(B):
-        hb = h[b]
-        ok = True
-        for i in range(n):
-            ok = ok and 0.0 < hb[i] < np.inf
+    if B == 1:
+        inv_h = np.empty((4, n))
+        ab = np.empty((4, N))
+        dinv = np.empty(N)
+        y = np.empty((N, J))
+        hb = h[0]
+        ok = _valid(hb)
         if ok:
             _assemble(hb, q, Kmat, inv_h, ab, y)
             ok = _cholesky(ab, dinv)
         if not ok:
-            out[:, b] = np.nan
-            failed += 1
-            continue
+            out[:, 0] = np.nan
+            return 1
         _solve(ab, dinv, y)
         for j in range(J):
             for i in range(n - 1):
                 knots[j, i + 1] = y[2 * i, j]
                 knots[J + j, i + 1] = y[2 * i + 1, j]
-        # Hermite coordinates ũ / h of every column r = j·n + i (joint j, piece i), with
-        # ũ = (q_i, q_i+1, h v_i, h v_i+1, h² a_i, h² a_i+1) as in bspline.piece_vectors,
-        # laid out (6, J·n) so that the loops run along the pieces; the sums over columns
-        # below keep the reference's piece-major order.
-        for j in range(J):
-            for i in range(n):
-                r = j * n + i
-                hi, inv = hb[i], inv_h[0, i]
-                hh = hi * hi
-                C[0, r] = qt[j, i] * inv
-                C[1, r] = qt[j, i + 1] * inv
-                C[2, r] = hi * knots[j, i] * inv
-                C[3, r] = hi * knots[j, i + 1] * inv
-                C[4, r] = hh * knots[J + j, i] * inv
-                C[5, r] = hh * knots[J + j, i + 1] * inv
-                inv_r[r] = inv
-        _sample_penalty(C, bv, vmax, acc_v)
-        _scale_columns(C, inv_r)
-        _sample_penalty(C, ba, amax, acc_a)
-        _scale_columns(C, inv_r)
-        jr[:] = 0.0
-        for g in range(3):
-            b0, b1, b2 = bj[0, g], bj[1, g], bj[2, g]
-            b3, b4, b5 = bj[3, g], bj[4, g], bj[5, g]
-            wg = scalars[GAUSS0 + g]
-            for r in range(R):
-                x = C[0, r] * b0 + C[1, r] * b1 + C[2, r] * b2
-                x = x + C[3, r] * b3 + C[4, r] * b4 + C[5, r] * b5
-                jr[r] += x * x * wg
-        s2 = pv = pa = 0.0
-        for i in range(n):
-            piece = 0.0
+        _row_parts(hb, inv_h[0], knots, qt, tables, scalars, program, work, stack, out, 0)
+        return 0
+    L = LANES
+    hl = np.empty((n, L))
+    inv_hl = np.empty((4, n, L))
+    abl = np.empty((4, N, L))
+    dinvl = np.empty((N, L))
+    yl = np.empty((N, J, L))
+    bad = np.empty(L)
+    good = np.empty(L, np.bool_)
+    failed = 0
+    for b0 in range(0, B, L):
+        for s in range(L):
+            b = b0 + s
+            good[s] = b < B and _valid(h[b])
+            for i in range(n):  # a missing or invalid row becomes a harmless stand-in
+                hl[i, s] = h[b, i] if good[s] else 1.0
+        _assemble_lanes(hl, q, Kmat, inv_hl, abl, yl)
+        _cholesky_lanes(abl, dinvl, bad)
+        for s in range(min(L, B - b0)):
+            b = b0 + s
+            if not good[s] or bad[s] != 0.0:
+                out[:, b] = np.nan
+                failed += 1
+                continue
+            y = yl[:, :, s]
+            _solve(abl[:, :, s], dinvl[:, s], y)
             for j in range(J):
-                r = j * n + i
-                piece += jr[r]
-                pv += acc_v[r]
-                pa += acc_a[r]
-            s2 += piece * hb[i]
-        t_f = _pairwise_sum(hb, program, stack)
-        total = scalars[W_TIME] * (t_f * t_f) + scalars[W_JERK] * s2
-        total = total + scalars[W_VELOCITY] * pv + scalars[W_ACCELERATION] * pa
-        out[0, b], out[1, b], out[2, b], out[3, b], out[4, b] = total, t_f, s2, pv, pa
+                for i in range(n - 1):
+                    knots[j, i + 1] = y[2 * i, j]
+                    knots[J + j, i + 1] = y[2 * i + 1, j]
+            _row_parts(
+                h[b], inv_hl[0, :, s], knots, qt, tables, scalars, program, work, stack, out, b
+            )
     return failed

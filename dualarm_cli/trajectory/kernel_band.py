@@ -19,6 +19,16 @@ from dualarm_cli.runtime.jit import kernel
 
 
 @kernel
+def _stiffness(K1):  # pragma: no cover
+    """The unit-piece stiffness entries the knot system uses, by Hermite coordinate
+    (2, 4: left knot v, a; 3, 5: right knot v, a; 0: value)."""
+    return (
+        K1[3, 3], K1[3, 5], K1[5, 5], K1[2, 2], K1[2, 4], K1[4, 4],
+        K1[2, 3], K1[2, 5], K1[4, 3], K1[4, 5], K1[3, 0], K1[2, 0], K1[5, 0], K1[4, 0],
+    )  # fmt: skip
+
+
+@kernel
 def _assemble(hb, q, K1, inv_h, ab, y):  # pragma: no cover
     """Band (4, N) and right-hand sides (N, J) of the knot system, as :func:`.bspline.assemble`.
 
@@ -27,11 +37,7 @@ def _assemble(hb, q, K1, inv_h, ab, y):  # pragma: no cover
     """
     n = hb.shape[0]
     J = q.shape[1]
-    # K1 by Hermite coordinate: 2, 4 left knot (v, a); 3, 5 right knot (v, a); 0 value.
-    k33, k35, k55 = K1[3, 3], K1[3, 5], K1[5, 5]
-    k22, k24, k44 = K1[2, 2], K1[2, 4], K1[4, 4]
-    k23, k25, k43, k45 = K1[2, 3], K1[2, 5], K1[4, 3], K1[4, 5]
-    k30, k20, k50, k40 = K1[3, 0], K1[2, 0], K1[5, 0], K1[4, 0]
+    k33, k35, k55, k22, k24, k44, k23, k25, k43, k45, k30, k20, k50, k40 = _stiffness(K1)
     for i in range(n):
         inv_h[0, i] = 1.0 / hb[i]
         inv_h[1, i] = inv_h[0, i] * inv_h[0, i]

@@ -9,8 +9,11 @@ optimizers see.
 from __future__ import annotations
 
 import dataclasses
+import os
+import shutil
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -211,3 +214,72 @@ def test_warm_does_nothing_on_the_numpy_reference(monkeypatch):
     monkeypatch.setattr(kernel_api, "parts", lambda *a: calls.append(a))
     kernel_api.warm(gradient=True)
     assert calls == []
+
+
+def test_a_bad_row_in_a_batch_is_nan_and_leaves_its_neighbours_bits(fitness):
+    """Rows are factored several at a time (trajectory/kernel_lanes.py): a row with a bad
+    interval must not disturb the others of its group, which must equal their one-row
+    evaluations bit for bit, for batches that fill groups exactly and that do not."""
+    from dualarm_cli.trajectory.kernel import _fitness_rows
+
+    k = fitness.kernel_inputs
+    rng = np.random.default_rng(11)
+    for B in (2, 8, 13, 17):
+        h = rng.uniform(0.05, 1.0, (B, 50))
+        bad = rng.choice(B, size=max(1, B // 5), replace=False)
+        h[bad, rng.integers(0, 50, len(bad))] = [
+            (0.0, -1.0, np.nan, np.inf)[i % 4] for i in range(len(bad))
+        ]
+        out = np.empty((5, B))
+        assert _fitness_rows(h, k.q, k.tables, k.scalars, k.program, out) == len(bad)
+        assert np.isnan(out[:, bad]).all()
+        good = np.setdiff1d(np.arange(B), bad)
+        single = np.column_stack([kernel_api.parts(fitness, h[i]) for i in good])
+        assert np.array_equal(out[:, good], single)
+
+
+EVALUATE = """
+import numpy as np
+from dualarm_cli.trajectory import kernel_api
+from dualarm_cli.trajectory.fitness import make_fitness
+q = np.linspace(0, 1, 11)[:, None] * np.array([1.0, 0.5])
+fit = make_fitness(q)
+assert "{root}" in kernel_api.__file__, kernel_api.__file__
+print(repr(float(fit(np.full((9, 10), 0.21))[3])))
+"""
+
+
+@pytest.mark.heavy
+def test_an_edit_of_a_called_kernel_file_alone_recompiles_its_callers(tmp_path):
+    """Numba keys a cached kernel to its own file; the fitness's machine code holds the
+    knot system of another file (kernel_lanes.py). Edit only that file: the next run must
+    compute with the edit, not hand back the cached fitness."""
+    root = tmp_path / "src"
+    shutil.copytree(
+        Path(kernel_api.__file__).parents[1],
+        root / "dualarm_cli",
+        ignore=shutil.ignore_patterns("__pycache__"),
+    )
+    env = {**os.environ, "PYTHONPATH": str(root)}
+    env.pop("NUMBA_CACHE_DIR", None)
+
+    def run() -> float:
+        res = subprocess.run(
+            [sys.executable, "-c", EVALUATE.format(root=root)],
+            capture_output=True,
+            text=True,
+            timeout=600,
+            env=env,
+            cwd=tmp_path,
+        )
+        assert res.returncode == 0, res.stderr
+        return float(res.stdout.strip())
+
+    before = run()
+    assert run() == before  # from the cache
+    lanes = root / "dualarm_cli" / "trajectory" / "kernel_lanes.py"
+    text = lanes.read_text()
+    planted = text.replace("x = 1.0 / hl[i, s]", "x = 1.0 / (hl[i, s] * 1.5)")
+    assert planted != text
+    lanes.write_text(planted)
+    assert run() != before
