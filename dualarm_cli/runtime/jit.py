@@ -33,16 +33,31 @@ def kernel(func: Callable) -> Callable:
     Used as a decorator; the kernels call one another by their module-level names, which
     are the dispatchers themselves. The plain function stays at ``.py_func``.
     """
+    return _compile(func, {})
+
+
+def lane_kernel(func: Callable) -> Callable:
+    """:func:`kernel` with NumPy's error model, for loops over independent lanes.
+
+    Python's model tests every float divisor for zero so that it can raise, and that test
+    keeps a loop that divides from becoming vector instructions. A lane kernel guards its
+    divisors itself (a bad lane gets a harmless stand-in), so it needs neither the test
+    nor the exception; every result is the same IEEE value.
+    """
+    return _compile(func, {"error_model": "numpy"})
+
+
+def _compile(func: Callable, options: dict) -> Callable:
     try:
-        dispatcher = numba.njit(cache=True, nogil=True)(func)
+        dispatcher = numba.njit(cache=True, nogil=True, **options)(func)
     except RuntimeError as exc:  # numba found no writable cache folder for this file
         warnings.warn(
             f"numba cannot cache {func.__module__}.{func.__qualname__} ({exc}); "
             "compiling it in memory",
             RuntimeWarning,
-            stacklevel=2,
+            stacklevel=3,
         )
-        return numba.njit(cache=False, nogil=True)(func)
+        return numba.njit(cache=False, nogil=True, **options)(func)
     _key_to_folder(dispatcher, func)
     return dispatcher
 

@@ -2,7 +2,8 @@
 
 The arithmetic of :mod:`.bspline` and :mod:`.fitness` (the NumPy reference), fused into one
 compiled pass per interval vector: assemble, factor and solve the knot system of the
-moving joints (:mod:`.kernel_band`), then sample v and a at the K fixed fractions of every
+moving joints (:mod:`.kernel_band`; for a batch many systems side by side,
+:mod:`.kernel_lanes`), then sample v and a at the K fixed fractions of every
 piece and jerk at the 3 Gauss–Legendre nodes, and form ``f = w1 t_f² + w2 S2 + n Pv + m Pa``
 of eq (9): the ≈ 25 k floating-point operations of one evaluation and no NumPy
 temporaries. No fastmath; the results differ from the reference by rounding only
@@ -13,7 +14,7 @@ committed tables follow the fitness to the last bit
 
 The functions are plain Python compiled by :func:`dualarm_cli.runtime.jit.kernel` (cached
 on disk beside this file); they call one another, and the knot system of
-:mod:`.kernel_band`, by name. :mod:`.kernel_api` imports this module on the first
+:mod:`.kernel_band` and :mod:`.kernel_lanes`, by name. :mod:`.kernel_api` imports this module on the first
 evaluation, so importing the package does not import numba.
 """
 
@@ -32,7 +33,12 @@ from dualarm_cli.trajectory.kernel_api import (
     W_VELOCITY,
 )
 from dualarm_cli.trajectory.kernel_band import _assemble, _cholesky, _solve
-from dualarm_cli.trajectory.kernel_lanes import LANES, _assemble_lanes, _cholesky_lanes
+from dualarm_cli.trajectory.kernel_lanes import (
+    LANES,
+    _assemble_lanes,
+    _cholesky_lanes,
+    _solve_lanes,
+)
 
 
 @kernel
@@ -177,8 +183,9 @@ def _valid(hb):  # pragma: no cover
 def _fitness_rows(h, q, tables, scalars, program, out):  # pragma: no cover
     """Eq (9) and its parts for every row of ``h``.
 
-    A lone row takes the one-vector path of :mod:`.kernel_band`; a batch is assembled and
-    factored ``LANES`` rows at a time (:mod:`.kernel_lanes`). Both give the same bits.
+    A lone row takes the one-vector path of :mod:`.kernel_band`; a batch has its knot
+    systems assembled, factored and solved up to ``LANES`` rows at a time
+    (:mod:`.kernel_lanes`), then each row is sampled alone. Both give the same bits.
 
     Args:
         h: Intervals [s], (B, n), n ≥ 2.
@@ -223,36 +230,35 @@ def _fitness_rows(h, q, tables, scalars, program, out):  # pragma: no cover
                 knots[J + j, i + 1] = y[2 * i + 1, j]
         _row_parts(hb, inv_h[0], knots, qt, tables, scalars, program, work, stack, out, 0)
         return 0
-    L = LANES
-    hl = np.empty((n, L))
-    inv_hl = np.empty((4, n, L))
-    abl = np.empty((4, N, L))
-    dinvl = np.empty((N, L))
-    yl = np.empty((N, J, L))
-    bad = np.empty(L)
-    good = np.empty(L, np.bool_)
     failed = 0
-    for b0 in range(0, B, L):
+    for b0 in range(0, B, LANES):
+        L = min(LANES, B - b0)  # the lanes' arrays sized to the group: contiguous loops
+        if b0 == 0 or L != LANES:
+            hl = np.empty((n, L))
+            inv_hl = np.empty((4, n, L))
+            abl = np.empty((4, N, L))
+            dinvl = np.empty((N, L))
+            yl = np.empty((N, J, L))
+            bad = np.empty(L)
+            good = np.empty(L, np.bool_)
         for s in range(L):
             b = b0 + s
-            good[s] = b < B and _valid(h[b])
-            for i in range(n):  # a missing or invalid row becomes a harmless stand-in
+            good[s] = _valid(h[b])
+            for i in range(n):  # an invalid row becomes a harmless stand-in
                 hl[i, s] = h[b, i] if good[s] else 1.0
         _assemble_lanes(hl, q, Kmat, inv_hl, abl, yl)
         _cholesky_lanes(abl, dinvl, bad)
-        for s in range(min(L, B - b0)):
+        _solve_lanes(abl, dinvl, yl)
+        for s in range(L):
             b = b0 + s
             if not good[s] or bad[s] != 0.0:
                 out[:, b] = np.nan
                 failed += 1
                 continue
-            y = yl[:, :, s]
-            _solve(abl[:, :, s], dinvl[:, s], y)
             for j in range(J):
                 for i in range(n - 1):
-                    knots[j, i + 1] = y[2 * i, j]
-                    knots[J + j, i + 1] = y[2 * i + 1, j]
-            _row_parts(
-                h[b], inv_hl[0, :, s], knots, qt, tables, scalars, program, work, stack, out, b
-            )
+                    knots[j, i + 1] = yl[2 * i, j, s]
+                    knots[J + j, i + 1] = yl[2 * i + 1, j, s]
+            inv0 = inv_hl[0, :, s]
+            _row_parts(h[b], inv0, knots, qt, tables, scalars, program, work, stack, out, b)
     return failed
