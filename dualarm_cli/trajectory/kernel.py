@@ -13,9 +13,9 @@ committed tables follow the fitness to the last bit
 (``tests/trajectory/test_kernel_recorded.py``).
 
 The functions are plain Python compiled by :func:`dualarm_cli.runtime.jit.kernel` (cached
-on disk beside this file); they call one another, and the knot system of
-:mod:`.kernel_band` and :mod:`.kernel_lanes`, by name. :mod:`.kernel_api` imports this module on the first
-evaluation, so importing the package does not import numba.
+on disk beside this file); they call one another, and the knot systems of
+:mod:`.kernel_band` and :mod:`.kernel_lanes`, by name. :mod:`.kernel_api` imports this
+module on the first evaluation, so importing the package does not import numba.
 """
 
 from __future__ import annotations
@@ -35,6 +35,7 @@ from dualarm_cli.trajectory.kernel_api import (
 from dualarm_cli.trajectory.kernel_band import _assemble, _cholesky, _solve
 from dualarm_cli.trajectory.kernel_lanes import (
     LANES,
+    PAD,
     _assemble_lanes,
     _cholesky_lanes,
     _solve_lanes,
@@ -228,17 +229,18 @@ def _fitness_rows(h, q, tables, scalars, program, out):  # pragma: no cover
             for i in range(n - 1):
                 knots[j, i + 1] = y[2 * i, j]
                 knots[J + j, i + 1] = y[2 * i + 1, j]
-        _row_parts(hb, inv_h[0], knots, qt, tables, scalars, program, work, stack, out, 0)
+        _row_parts(hb, inv_h[0], knots, qt, tables, scalars, program, work, stack, out, B - 1)
         return 0
+    inv0 = np.empty(n)
     failed = 0
     for b0 in range(0, B, LANES):
         L = min(LANES, B - b0)  # the lanes' arrays sized to the group: contiguous loops
         if b0 == 0 or L != LANES:
             hl = np.empty((n, L))
             inv_hl = np.empty((4, n, L))
-            abl = np.empty((4, N, L))
+            abl = np.empty((4, N + PAD, L))
             dinvl = np.empty((N, L))
-            yl = np.empty((N, J, L))
+            yl = np.empty((N + 2 * PAD, J, L))
             bad = np.empty(L)
             good = np.empty(L, np.bool_)
         for s in range(L):
@@ -257,8 +259,9 @@ def _fitness_rows(h, q, tables, scalars, program, out):  # pragma: no cover
                 continue
             for j in range(J):
                 for i in range(n - 1):
-                    knots[j, i + 1] = yl[2 * i, j, s]
-                    knots[J + j, i + 1] = yl[2 * i + 1, j, s]
-            inv0 = inv_hl[0, :, s]
+                    knots[j, i + 1] = yl[2 * i + PAD, j, s]
+                    knots[J + j, i + 1] = yl[2 * i + 1 + PAD, j, s]
+            for i in range(n):  # contiguous, as on the one-row path: one compiled _row_parts
+                inv0[i] = inv_hl[0, i, s]
             _row_parts(h[b], inv0, knots, qt, tables, scalars, program, work, stack, out, b)
     return failed

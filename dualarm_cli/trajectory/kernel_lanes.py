@@ -6,15 +6,19 @@ the solves for the last three, so one vector leaves the floating-point units mos
 The GA evaluates whole populations, whose systems are independent: here up to ``LANES``
 of them are stored interleaved (the lane is the last, contiguous axis) and every loop
 runs over the lanes innermost, so that the compiler turns it into vector instructions
-and the chains overlap (measured at 50 intervals, per vector: assembly 0.52 → 0.20 µs,
-factorization 1.47 → 0.25 µs, solves 0.59 → 0.27 µs with 32 lanes).
+and the chains overlap.
 
 Each element gets exactly the operations of :mod:`.kernel_band` (LAPACK ``pbtf2`` and
 ``tbsv``) in their order; only independent lanes are computed together, so the fitness
 is the same to the last bit whichever path computed it (tested). Band storage per lane is
-LAPACK's upper: ``ab[3 + i − j, j, lane] = A[i, j]``. The kernels are compiled with
-NumPy's error model (:func:`dualarm_cli.runtime.jit.lane_kernel`): a lane never divides
-by zero, since a pivot that is not > 0 is replaced by 1 and its lane marked bad.
+LAPACK's upper: ``ab[3 + i − j, j, lane] = A[i, j]``, with :data:`PAD` zero columns
+after the last; the right-hand sides have :data:`PAD` zero rows before the first unknown
+and after the last (unknown k at row k + PAD). With the band's out-of-matrix entries zero
+too, the first and last three unknowns and pivots take the general step's formula: the
+missing terms are ``− 0 · 0``, which leaves every value as it is, and one loop serves all.
+The kernels are compiled with NumPy's error model
+(:func:`dualarm_cli.runtime.jit.lane_kernel`): a lane never divides by zero, since a
+pivot that is not > 0 is replaced by 1 and its lane marked bad.
 """
 
 from __future__ import annotations
@@ -26,17 +30,24 @@ from dualarm_cli.trajectory.kernel_band import _stiffness
 
 #: Interval vectors per group at most (a GA population of 30 is one group).
 LANES = 32
+#: Zero columns after the band, zero rows around the unknowns: the half-bandwidth.
+PAD = 3
 
 
 @lane_kernel
 def _assemble_lanes(hl, q, K1, inv_h, ab, y):  # pragma: no cover
-    """Band (4, N, L) and right-hand sides (N, J, L) of L knot systems.
+    """Band (4, N + PAD, L) and right-hand sides (N + 2 PAD, J, L) of L knot systems.
 
-    ``hl`` (n, L) holds one interval vector per lane; ``inv_h[k − 1, i, lane]`` = h^−k.
-    The arithmetic of :func:`.kernel_band._assemble`, lane by lane.
+    ``hl`` (n, L) holds one interval vector per lane; ``inv_h[k − 1, i, lane]`` = h^−k;
+    N = 2 (n − 1). The arithmetic of :func:`.kernel_band._assemble`, lane by lane; the
+    padding is zeroed here, every time (a bad lane of the last group may have left NaN).
     """
     n, L = hl.shape
     J = q.shape[1]
+    N = 2 * (n - 1)
+    ab[:, N:, :] = 0.0
+    y[:PAD] = 0.0
+    y[N + PAD :] = 0.0
     k33, k35, k55, k22, k24, k44, k23, k25, k43, k45, k30, k20, k50, k40 = _stiffness(K1)
     for i in range(n):
         for s in range(L):
@@ -64,8 +75,8 @@ def _assemble_lanes(hl, q, K1, inv_h, ab, y):  # pragma: no cover
             d0 = q[i, j] - q[i + 1, j]
             d1 = q[i + 1, j] - q[i + 2, j]
             for s in range(L):
-                y[r, j, s] = -(k30 * inv_h[3, i, s] * d0 + k20 * inv_h[3, i + 1, s] * d1)
-                y[c, j, s] = -(k50 * inv_h[2, i, s] * d0 + k40 * inv_h[2, i + 1, s] * d1)
+                y[r + PAD, j, s] = -(k30 * inv_h[3, i, s] * d0 + k20 * inv_h[3, i + 1, s] * d1)
+                y[c + PAD, j, s] = -(k50 * inv_h[2, i, s] * d0 + k40 * inv_h[2, i + 1, s] * d1)
 
 
 @lane_kernel
@@ -73,10 +84,11 @@ def _cholesky_lanes(ab, dinv, bad):  # pragma: no cover
     """In-place upper banded Cholesky of every lane, as :func:`.kernel_band._cholesky`.
 
     ``bad[lane]`` is set to 1.0 for a system that is not positive definite (a pivot not
-    > 0); that lane's factors are then meaningless, the others are unaffected. A pivot
-    that is not > 0 is replaced by 1 before its root, so no lane divides by zero.
+    > 0), whose pivot is then replaced by 1: that lane's factors are meaningless, the
+    others are unaffected. The updates of the last three pivots reach only the zero
+    padding columns, which they leave zero.
     """
-    _, N, L = ab.shape
+    N, L = dinv.shape
     bad[:] = 0.0
     for jj in range(N):
         for s in range(L):
@@ -84,66 +96,42 @@ def _cholesky_lanes(ab, dinv, bad):  # pragma: no cover
             ok = ajj > 0.0  # selects, not branches: the loop stays vector code
             bad[s] = bad[s] if ok else 1.0
             ajj = np.sqrt(ajj if ok else 1.0)
+            rinv = 1.0 / ajj
             ab[3, jj, s] = ajj
-            dinv[jj, s] = 1.0 / ajj
-        if jj + 3 < N:
-            for s in range(L):
-                rinv = dinv[jj, s]
-                u1 = ab[2, jj + 1, s] * rinv
-                u2 = ab[1, jj + 2, s] * rinv
-                u3 = ab[0, jj + 3, s] * rinv
-                ab[2, jj + 1, s] = u1
-                ab[1, jj + 2, s] = u2
-                ab[0, jj + 3, s] = u3
-                ab[3, jj + 1, s] -= u1 * u1
-                ab[2, jj + 2, s] -= u2 * u1
-                ab[1, jj + 3, s] -= u3 * u1
-                ab[3, jj + 2, s] -= u2 * u2
-                ab[2, jj + 3, s] -= u3 * u2
-                ab[3, jj + 3, s] -= u3 * u3
-        else:
-            kn = N - 1 - jj
-            for t in range(1, kn + 1):
-                for s in range(L):
-                    ab[3 - t, jj + t, s] *= dinv[jj, s]
-            for t in range(1, kn + 1):
-                for u in range(t, kn + 1):
-                    for s in range(L):
-                        ab[3 + t - u, jj + u, s] -= ab[3 - u, jj + u, s] * ab[3 - t, jj + t, s]
+            dinv[jj, s] = rinv
+            u1 = ab[2, jj + 1, s] * rinv
+            u2 = ab[1, jj + 2, s] * rinv
+            u3 = ab[0, jj + 3, s] * rinv
+            ab[2, jj + 1, s] = u1
+            ab[1, jj + 2, s] = u2
+            ab[0, jj + 3, s] = u3
+            ab[3, jj + 1, s] -= u1 * u1
+            ab[2, jj + 2, s] -= u2 * u1
+            ab[1, jj + 3, s] -= u3 * u1
+            ab[3, jj + 2, s] -= u2 * u2
+            ab[2, jj + 3, s] -= u3 * u2
+            ab[3, jj + 3, s] -= u3 * u3
 
 
 @lane_kernel
 def _solve_lanes(ab, dinv, y):  # pragma: no cover
-    """``Uᵀ U x = y`` in place for every column and lane of y (N, J, L).
+    """``Uᵀ U x = y`` in place for every column and lane of y (N + 2 PAD, J, L).
 
     Per element the operations of :func:`.kernel_band._solve` in its order: forward,
-    ``x_k = (((y_k − u_{k−3,k} x_{k−3}) − u_{k−2,k} x_{k−2}) − u_{k−1,k} x_{k−1}) / u_kk``
-    (fewer terms for the first three unknowns), backward its mirror image.
+    ``x_k = (((y_k − u_{k−3,k} x_{k−3}) − u_{k−2,k} x_{k−2}) − u_{k−1,k} x_{k−1}) / u_kk``,
+    backward its mirror image; the terms outside the matrix are zero times zero.
     """
-    N, J, L = y.shape
-    for k in range(min(3, N)):
-        for j in range(J):
-            for i in range(k):
-                for s in range(L):
-                    y[k, j, s] -= ab[3 + i - k, k, s] * y[i, j, s]
-            for s in range(L):
-                y[k, j, s] *= dinv[k, s]
-    for k in range(3, N):  # one expression per element: the lane loop vectorizes
+    N, L = dinv.shape
+    J = y.shape[1]
+    for k in range(N):  # unknown k at row k + PAD
         for j in range(J):
             for s in range(L):
-                x = y[k, j, s] - ab[0, k, s] * y[k - 3, j, s]
-                x = x - ab[1, k, s] * y[k - 2, j, s]
-                y[k, j, s] = (x - ab[2, k, s] * y[k - 1, j, s]) * dinv[k, s]
-    for k in range(N - 1, max(N - 4, -1), -1):
-        for j in range(J):
-            for i in range(N - 1, k, -1):
-                for s in range(L):
-                    y[k, j, s] -= y[i, j, s] * ab[3 + k - i, i, s]
-            for s in range(L):
-                y[k, j, s] *= dinv[k, s]
-    for k in range(N - 4, -1, -1):
+                x = y[k + 3, j, s] - ab[0, k, s] * y[k, j, s]
+                x = x - ab[1, k, s] * y[k + 1, j, s]
+                y[k + 3, j, s] = (x - ab[2, k, s] * y[k + 2, j, s]) * dinv[k, s]
+    for k in range(N - 1, -1, -1):
         for j in range(J):
             for s in range(L):
-                x = y[k, j, s] - y[k + 3, j, s] * ab[0, k + 3, s]
-                x = x - y[k + 2, j, s] * ab[1, k + 2, s]
-                y[k, j, s] = (x - y[k + 1, j, s] * ab[2, k + 1, s]) * dinv[k, s]
+                x = y[k + 3, j, s] - y[k + 6, j, s] * ab[0, k + 3, s]
+                x = x - y[k + 5, j, s] * ab[1, k + 2, s]
+                y[k + 3, j, s] = (x - y[k + 4, j, s] * ab[2, k + 1, s]) * dinv[k, s]

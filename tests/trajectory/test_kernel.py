@@ -224,7 +224,7 @@ def test_a_bad_row_in_a_batch_is_nan_and_leaves_its_neighbours_bits(fitness):
 
     k = fitness.kernel_inputs
     rng = np.random.default_rng(11)
-    for B in (2, 8, 13, 17):
+    for B in (2, 8, 13, 33, 70):
         h = rng.uniform(0.05, 1.0, (B, 50))
         bad = rng.choice(B, size=max(1, B // 5), replace=False)
         h[bad, rng.integers(0, 50, len(bad))] = [
@@ -236,6 +236,22 @@ def test_a_bad_row_in_a_batch_is_nan_and_leaves_its_neighbours_bits(fitness):
         good = np.setdiff1d(np.arange(B), bad)
         single = np.column_stack([kernel_api.parts(fitness, h[i]) for i in good])
         assert np.array_equal(out[:, good], single)
+
+
+def test_an_overflowing_row_does_not_reach_the_next_group(fitness):
+    """A valid but extreme interval (1/h³ overflows) makes inf and NaN in its lane; the
+    next group reuses that lane's arrays and must compute as if alone."""
+    from dualarm_cli.trajectory.kernel import _fitness_rows
+    from dualarm_cli.trajectory.kernel_lanes import LANES
+
+    k = fitness.kernel_inputs
+    h = np.random.default_rng(12).uniform(0.05, 1.0, (2 * LANES + 5, 50))
+    h[3, 10] = 1e-120
+    out = np.empty((5, len(h)))
+    _fitness_rows(h, k.q, k.tables, k.scalars, k.program, out)
+    rest = np.arange(LANES, len(h))
+    single = np.column_stack([kernel_api.parts(fitness, h[i]) for i in rest])
+    assert np.array_equal(out[:, rest], single)
 
 
 EVALUATE = """
