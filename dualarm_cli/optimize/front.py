@@ -148,13 +148,24 @@ def time_jerk_front(
 
 
 def iso_fitness_position(
-    t_f: np.ndarray, jerk: np.ndarray, level: float, weight_time: float, weight_jerk: float
+    t_f: np.ndarray,
+    jerk: np.ndarray,
+    level: float,
+    weight_time: float,
+    weight_jerk: float,
+    max_slowdown: np.ndarray | None = None,
 ) -> dict[str, float | bool]:
     """Where a fitness level ``f = w1 t² + w2 S2`` (no penalties) lies against the front.
 
     The level set is the curve ``S2(t) = (level − w1 t²) / w2``, t in (0, √(level / w1)). A
     pair on it is dominated when a front point has both a shorter-or-equal t_f and a
-    smaller-or-equal S2. Pairs faster than the front's shortest t_f or smoother than its
+    smaller-or-equal S2. With ``max_slowdown``, a front point also stands for its slower
+    copies: every interval × c (1 ≤ c ≤ its max_slowdown, which keeps the intervals in the
+    box) takes c t_f and S2 / c⁵ (jerk ∝ c⁻³, dt ∝ c) and stays within the limits (v and a
+    only shrink), so it dominates ``(t, S2)`` when ``t_f ≤ t ≤ c_max t_f`` and
+    ``S2_point (t_f / t)⁵ ≤ S2``. Without it, a front sampled at a few weights leaves
+    slivers of the level set between its points undominated only because no weight was
+    sampled there. Pairs faster than the front's shortest t_f or smoother than its
     smallest S2 are counted apart: no front point can dominate them (the front ends there
     because the limits, respectively the interval box, bind).
 
@@ -162,6 +173,8 @@ def iso_fitness_position(
         t_f, jerk: The front's points (P,) [s], [rad²/s⁵], in any order.
         level: The fitness level, e.g. a reported best value.
         weight_time, weight_jerk: w1, w2 of eq (9).
+        max_slowdown: Per point, the largest time scale c that keeps its intervals in the
+            box (P,; below 1 counts as 1); ``None``: the points as they are.
 
     Returns:
         ``front_min_fitness`` (the front's smallest f at these weights), ``ratio`` (level
@@ -174,7 +187,11 @@ def iso_fitness_position(
     f = weight_time * t_f**2 + weight_jerk * jerk
     t = np.linspace(0.0, np.sqrt(level / weight_time), 4001)[1:-1]
     s2 = (level - weight_time * t**2) / weight_jerk
-    dominated = ((t_f[None, :] <= t[:, None]) & (jerk[None, :] <= s2[:, None])).any(axis=1)
+    cap = np.ones_like(t_f) if max_slowdown is None else np.asarray(max_slowdown, float)
+    # each point slowed as far as it may towards t: its copy at c t_f ≤ t has S2 / c⁵
+    c = np.clip(t[:, None] / t_f[None, :], 1.0, np.maximum(cap, 1.0)[None, :])
+    reaches = t_f[None, :] <= t[:, None]
+    dominated = (reaches & (jerk[None, :] / c**5 <= s2[:, None])).any(axis=1)
     reachable = (t >= t_f.min()) & (s2 >= jerk.min())
     nan = float("nan")
     hit = t[dominated]

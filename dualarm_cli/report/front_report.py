@@ -25,7 +25,8 @@ def _position(table: str, p: dict) -> str:
     lo, hi = p["dominated_t_f_range_s"]
     dominated = (
         f"every pair on its level set that the front reaches is dominated by a front "
-        f"point: **{'yes' if p['every_reachable_pair_dominated'] else 'no'}** "
+        f"point or a slower copy of one: "
+        f"**{'yes' if p['every_reachable_pair_dominated'] else 'no'}** "
         f"({_g(100 * p['dominated_share'])} % of the reachable t range, t_f from {_g(lo)} "
         f"to {_g(hi)} s; {_g(100 * p['beyond_front_share'])} % of the level set is faster "
         "or smoother than any front point)"

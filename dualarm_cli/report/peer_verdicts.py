@@ -131,6 +131,7 @@ def front_rows(root: Path) -> list[Verdict]:
                 f"{where['ratio']:.2f}× the front's f at the paper's weight "
                 f"({_fmt(where['front_min_fitness'])}); every (t_f, ∫jerk²) with f = "
                 f"{_fmt(where['paper_best'])} the front reaches is dominated by a front point "
+                f"or a slower copy "
                 f"(t_f {lo:.2f}–{hi:.2f} s)"
                 if not on_front
                 else f"{where['ratio']:.2f}× the front's f; not every pair dominated",

@@ -150,3 +150,21 @@ def test_toppra_timed_spline_lasts_toppras_duration(fitness, waypoints, grid_poi
     row = trajectory_row(fitness, h)
     assert row.t_f == pytest.approx(h.sum(), rel=1e-12)
     assert row.t_f >= bound.duration_s - 1e-9
+
+
+def test_slowed_copies_of_front_points_dominate_the_level_set_between_them():
+    # point (1, 10) slowed by c takes (c, 10 / c⁵); the level 10.5 at t ∈ [1, 2) needs
+    # S2 = 10.5 − t² ≥ 10 / t⁵, which holds from t ≈ 1.011 on (undominated without slowing)
+    t_f, jerk = np.array([2.0, 1.0]), np.array([1.0, 10.0])
+    out = iso_fitness_position(t_f, jerk, 10.5, 1.0, 1.0, max_slowdown=np.array([5.0, 5.0]))
+    lo, hi = out["dominated_t_f_range_s"]
+    assert lo == pytest.approx(1.011, abs=2e-3) and hi == pytest.approx(np.sqrt(10.5), abs=2e-2)
+    assert out["dominated_share"] > 0.99 and not out["every_reachable_pair_dominated"]
+    # the box allows no slowdown: exactly as without it
+    none = iso_fitness_position(t_f, jerk, 10.5, 1.0, 1.0)
+    capped = iso_fitness_position(t_f, jerk, 10.5, 1.0, 1.0, max_slowdown=np.array([0.5, 1.0]))
+    assert capped == none
+    # only the slow point may slow down: [1, 2) is undominated again, the smooth end gains
+    out = iso_fitness_position(t_f, jerk, 10.5, 1.0, 1.0, max_slowdown=np.array([5.0, 1.0]))
+    lo, hi = out["dominated_t_f_range_s"]
+    assert lo == pytest.approx(2.0, abs=2e-3) and hi > none["dominated_t_f_range_s"][1]

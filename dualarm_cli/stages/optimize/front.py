@@ -104,11 +104,16 @@ def _monotone(front: pd.DataFrame) -> bool:
 
 
 def front_summary(
-    front: pd.DataFrame, fitness: TrajectoryFitness, toppra, anchor_time_s: float = 0.0
+    front: pd.DataFrame,
+    fitness: TrajectoryFitness,
+    toppra,
+    anchor_time_s: float = 0.0,
+    max_slowdown: np.ndarray | None = None,
 ) -> dict[str, Any]:
     """The front's span and where each paper table's best value lies against it.
 
-    ``time_s`` is the front's wall time, its anchor's (when it was not reused) included.
+    ``time_s`` is the front's wall time, its anchor's (when it was not reused) included;
+    ``max_slowdown`` as for :func:`~dualarm_cli.optimize.front.iso_fitness_position`.
     """
     c = fitness.cfg
     at = front[front["paper_weight"]].iloc[0]
@@ -116,7 +121,12 @@ def front_summary(
         table: {
             "paper_best": level,
             **iso_fitness_position(
-                front["t_f_s"], front["jerk_integral"], level, c.weight_time, c.weight_jerk
+                front["t_f_s"],
+                front["jerk_integral"],
+                level,
+                c.weight_time,
+                c.weight_jerk,
+                max_slowdown,
             ),
         }
         for table, runs in (("table1", paper.TABLE1_RUNS), ("table2", paper.TABLE2_RUNS))
@@ -153,7 +163,9 @@ def with_front(res):
         anchor, anchor_time = _anchor(cfg, fitness, bounds, res.outcomes)
         points = time_jerk_front(fitness, bounds, anchor, front_settings(cfg))
     front = front_table(points, fitness)
-    summary = front_summary(front, fitness, res.toppra, anchor_time)
+    # how much slower each reported trajectory may run with every interval still in the box
+    slowdown = np.array([np.min(bounds.upper / p.feasible.intervals) for p in points])
+    summary = front_summary(front, fitness, res.toppra, anchor_time, slowdown)
     out = FrontOutputs(front, peer_table(fitness, res.outcomes, res.toppra), summary)
     return res._replace(front=out, summary={**res.summary, "front": summary})
 
