@@ -147,6 +147,13 @@ def time_jerk_front(
     return [points[i] for i in range(len(grid))]
 
 
+#: The share of a level set's reachable t range that may stay undominated and still count
+#: as dominated: a front sampled at a few weights leaves slivers between its points that
+#: a denser front closes (the CI profile's 7-point front leaves 0.041 % of Table 2's level
+#: set on three of five emulated machines and 0 % on two; the full profile's 25 points 0 %).
+GAP_SHARE = 1e-3
+
+
 def iso_fitness_position(
     t_f: np.ndarray,
     jerk: np.ndarray,
@@ -181,7 +188,8 @@ def iso_fitness_position(
         over it), ``dominated_t_f_range_s`` (lo, hi) of the level set's dominated part (NaN
         when none), ``beyond_front_share`` of the level set's t range faster or smoother
         than every front point, ``dominated_share`` of the rest, and
-        ``every_reachable_pair_dominated`` (every pair of the rest is dominated).
+        ``every_reachable_pair_dominated`` (every pair of the rest is dominated), and
+        ``dominated_but_gaps`` (all but a share :data:`GAP_SHARE` of the rest is).
     """
     t_f, jerk = np.asarray(t_f, float), np.asarray(jerk, float)
     f = weight_time * t_f**2 + weight_jerk * jerk
@@ -202,4 +210,7 @@ def iso_fitness_position(
         "beyond_front_share": float(1.0 - reachable.mean()),
         "dominated_share": float(dominated[reachable].mean()) if reachable.any() else 0.0,
         "every_reachable_pair_dominated": bool(reachable.any() and dominated[reachable].all()),
+        "dominated_but_gaps": bool(
+            reachable.any() and dominated[reachable].mean() >= 1.0 - GAP_SHARE
+        ),
     }

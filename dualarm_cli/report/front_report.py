@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pandas as pd
 
+from dualarm_cli.optimize.front import GAP_SHARE
 from dualarm_cli.report.provenance import provenance
 from dualarm_cli.runtime.files import markdown_table
 
@@ -23,10 +24,12 @@ def _g(x: float) -> str:
 def _position(table: str, p: dict) -> str:
     """One sentence: where a paper table's best value lies against the front."""
     lo, hi = p["dominated_t_f_range_s"]
+    yes = p.get("dominated_but_gaps", p["every_reachable_pair_dominated"])
     dominated = (
         f"every pair on its level set that the front reaches is dominated by a front "
-        f"point or a slower copy of one: "
-        f"**{'yes' if p['every_reachable_pair_dominated'] else 'no'}** "
+        f"point or a slower copy of one, but for slivers under {100 * GAP_SHARE:g} % "
+        f"between sampled weights: "
+        f"**{'yes' if yes else 'no'}** "
         f"({_g(100 * p['dominated_share'])} % of the reachable t range, t_f from {_g(lo)} "
         f"to {_g(hi)} s; {_g(100 * p['beyond_front_share'])} % of the level set is faster "
         "or smoother than any front point)"

@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from dualarm_cli.optimize.front import GAP_SHARE
 from dualarm_cli.report.verdict_rows import Verdict, _csv, _fmt, _json
 
 DOCS = "docs/optimize.md#peers-at-the-improved-gas-budget"
@@ -121,7 +122,8 @@ def front_rows(root: Path) -> list[Verdict]:
         if not where:
             continue
         lo, hi = where["dominated_t_f_range_s"]
-        on_front = not where["every_reachable_pair_dominated"]
+        # results written before the gap rule have only the strict field
+        on_front = not where.get("dominated_but_gaps", where["every_reachable_pair_dominated"])
         rows.append(
             Verdict(
                 f"beyond: {label}'s reported best lies on the time–jerk front of eq (9) "
@@ -131,10 +133,11 @@ def front_rows(root: Path) -> list[Verdict]:
                 f"{where['ratio']:.2f}× the front's f at the paper's weight "
                 f"({_fmt(where['front_min_fitness'])}); every (t_f, ∫jerk²) with f = "
                 f"{_fmt(where['paper_best'])} the front reaches is dominated by a front point "
-                f"or a slower copy "
-                f"(t_f {lo:.2f}–{hi:.2f} s)"
+                f"or a slower copy, but for slivers under {100 * GAP_SHARE:g} % between its "
+                f"weights (t_f {lo:.2f}–{hi:.2f} s)"
                 if not on_front
-                else f"{where['ratio']:.2f}× the front's f; not every pair dominated",
+                else f"{where['ratio']:.2f}× the front's f; "
+                f"{100 * where['dominated_share']:.3g} % of the pairs dominated",
                 "yes" if on_front else "no",
                 FRONT_DOCS,
             )

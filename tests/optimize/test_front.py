@@ -168,3 +168,18 @@ def test_slowed_copies_of_front_points_dominate_the_level_set_between_them():
     out = iso_fitness_position(t_f, jerk, 10.5, 1.0, 1.0, max_slowdown=np.array([5.0, 1.0]))
     lo, hi = out["dominated_t_f_range_s"]
     assert lo == pytest.approx(2.0, abs=2e-3) and hi > none["dominated_t_f_range_s"][1]
+
+
+def test_a_sliver_between_sampled_weights_counts_as_dominated_but_a_gap_does_not():
+    # two points far apart in t; the level set between them is undominated over a share
+    # that grows with the level: a thin sliver (≤ GAP_SHARE) is a sampling gap, more is not
+    from dualarm_cli.optimize.front import GAP_SHARE
+
+    # point 1 dominates t ≤ √(L − 8), point 2 t ≥ 2.9: the gap (√(L − 8), 2.9) of the
+    # reachable [1, √(L − 0.6)] is 0.057 % at L = 16.40 and 9 % at L = 15
+    t_f, jerk = np.array([1.0, 2.9]), np.array([8.0, 0.6])
+    thin = iso_fitness_position(t_f, jerk, 16.40, 1.0, 1.0)
+    assert 0 < 1 - thin["dominated_share"] <= GAP_SHARE
+    assert thin["dominated_but_gaps"] and not thin["every_reachable_pair_dominated"]
+    wide = iso_fitness_position(t_f, jerk, 15.0, 1.0, 1.0)
+    assert 1 - wide["dominated_share"] > GAP_SHARE and not wide["dominated_but_gaps"]

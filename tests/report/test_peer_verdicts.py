@@ -113,7 +113,7 @@ def test_report_section_names_budget_and_rows(tmp_path):
     assert "| es_log (peer)" in text and "| improved" in text
 
 
-def _front_summary(tmp_path, dominated: bool):
+def _front_summary(tmp_path, dominated: bool, share: float | None = None):
     import json
 
     folder = tmp_path / "optimize" / "table1"
@@ -124,6 +124,8 @@ def _front_summary(tmp_path, dominated: bool):
         "ratio": 107.7 / 16.8,
         "dominated_t_f_range_s": [3.3, 10.4],
         "every_reachable_pair_dominated": dominated,
+        "dominated_share": 1.0 if dominated else share,
+        "dominated_but_gaps": dominated or share >= 0.999,
     }
     summary = {"front": {"weights": 25, "paper_best_against_front": {"table1": where}}}
     (folder / "summary.json").write_text(json.dumps(summary))
@@ -141,8 +143,15 @@ def test_the_front_row_says_whether_the_papers_best_is_dominated(tmp_path):
 def test_the_front_row_holds_when_some_pair_is_not_dominated(tmp_path):
     from dualarm_cli.report.peer_verdicts import front_rows
 
-    (row,) = front_rows(_front_summary(tmp_path, dominated=False))
-    assert row.holds == "yes"
+    (row,) = front_rows(_front_summary(tmp_path, dominated=False, share=0.9))
+    assert row.holds == "yes" and "90 % of the pairs dominated" in row.ours
+
+
+def test_a_sliver_between_the_fronts_weights_does_not_put_the_best_on_it(tmp_path):
+    from dualarm_cli.report.peer_verdicts import front_rows
+
+    (row,) = front_rows(_front_summary(tmp_path, dominated=False, share=0.9996))
+    assert row.holds == "no" and "slivers under 0.1 %" in row.ours
 
 
 def test_no_front_no_row(tmp_path):
