@@ -150,7 +150,8 @@ def time_jerk_front(
 #: The share of a level set's reachable t range that may stay undominated and still count
 #: as dominated: a front sampled at a few weights leaves slivers between its points that
 #: a denser front closes (the CI profile's 7-point front leaves 0.041 % of Table 2's level
-#: set on three of five emulated machines and 0 % on two; the full profile's 25 points 0 %).
+#: set under three of the four emulated machines of ``make emulate`` and 0 % on the host
+#: and under the fourth; the full profile's 25 points 0 %).
 GAP_SHARE = 1e-3
 
 
