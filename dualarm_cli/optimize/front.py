@@ -155,6 +155,12 @@ def time_jerk_front(
 GAP_SHARE = 1e-3
 
 
+def level_set_dominated(position: dict) -> bool:
+    """The verdict of an :func:`iso_fitness_position` result: dominated but for gaps
+    (results written before that field was added: every reachable pair dominated)."""
+    return bool(position.get("dominated_but_gaps", position["every_reachable_pair_dominated"]))
+
+
 def iso_fitness_position(
     t_f: np.ndarray,
     jerk: np.ndarray,

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from dualarm_cli.optimize.front import GAP_SHARE
+from dualarm_cli.optimize.front import GAP_SHARE, level_set_dominated
 from dualarm_cli.report.provenance import provenance
 from dualarm_cli.runtime.files import markdown_table
 
@@ -24,7 +24,7 @@ def _g(x: float) -> str:
 def _position(table: str, p: dict) -> str:
     """One sentence: where a paper table's best value lies against the front."""
     lo, hi = p["dominated_t_f_range_s"]
-    yes = p.get("dominated_but_gaps", p["every_reachable_pair_dominated"])
+    yes = level_set_dominated(p)
     dominated = (
         f"every pair on its level set that the front reaches is dominated by a front "
         f"point or a slower copy of one, but for slivers under {100 * GAP_SHARE:g} % "

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from dualarm_cli.optimize.front import GAP_SHARE
+from dualarm_cli.optimize.front import GAP_SHARE, level_set_dominated
 from dualarm_cli.report.verdict_rows import Verdict, _csv, _fmt, _json
 
 DOCS = "docs/optimize.md#peers-at-the-improved-gas-budget"
@@ -122,8 +122,7 @@ def front_rows(root: Path) -> list[Verdict]:
         if not where:
             continue
         lo, hi = where["dominated_t_f_range_s"]
-        # results written before the gap rule have only the strict field
-        on_front = not where.get("dominated_but_gaps", where["every_reachable_pair_dominated"])
+        on_front = not level_set_dominated(where)
         rows.append(
             Verdict(
                 f"beyond: {label}'s reported best lies on the time–jerk front of eq (9) "

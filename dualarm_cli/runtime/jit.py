@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Callable
+from functools import cache
 from pathlib import Path
 
 import numba
@@ -62,10 +63,12 @@ def _compile(func: Callable, options: dict) -> Callable:
     return dispatcher
 
 
-def _folder_stamp(source: Path) -> tuple:
-    """(name, mtime, size) of every ``.py`` file beside ``source``, sorted."""
+@cache
+def _folder_stamp(folder: Path) -> tuple:
+    """(name, mtime, size) of every ``.py`` file in ``folder``, sorted; read once per
+    process (every kernel of a folder shares it)."""
     stamps = []
-    for path in sorted(source.parent.glob("*.py")):
+    for path in sorted(folder.glob("*.py")):
         st = path.stat()
         stamps.append((path.name, st.st_mtime, st.st_size))
     return tuple(stamps)
@@ -82,5 +85,5 @@ def _key_to_folder(dispatcher, func: Callable) -> None:
     index = getattr(getattr(dispatcher, "_cache", None), "_cache_file", None)
     if index is None or not hasattr(index, "_source_stamp"):
         return
-    source = Path(func.__code__.co_filename)
-    index._source_stamp = (index._source_stamp, _folder_stamp(source))
+    folder = Path(func.__code__.co_filename).parent
+    index._source_stamp = (index._source_stamp, _folder_stamp(folder))

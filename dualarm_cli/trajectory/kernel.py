@@ -229,6 +229,7 @@ def _fitness_rows(h, q, tables, scalars, program, out):  # pragma: no cover
             for i in range(n - 1):
                 knots[j, i + 1] = y[2 * i, j]
                 knots[J + j, i + 1] = y[2 * i + 1, j]
+        # B − 1 (= 0) rather than a literal 0, which numba would compile as a second signature
         _row_parts(hb, inv_h[0], knots, qt, tables, scalars, program, work, stack, out, B - 1)
         return 0
     inv0 = np.empty(n)
@@ -242,18 +243,18 @@ def _fitness_rows(h, q, tables, scalars, program, out):  # pragma: no cover
             dinvl = np.empty((N, L))
             yl = np.empty((N + 2 * PAD, J, L))
             bad = np.empty(L)
-            good = np.empty(L, np.bool_)
         for s in range(L):
             b = b0 + s
-            good[s] = _valid(h[b])
+            ok = _valid(h[b])
+            bad[s] = 0.0 if ok else 1.0
             for i in range(n):  # an invalid row becomes a harmless stand-in
-                hl[i, s] = h[b, i] if good[s] else 1.0
+                hl[i, s] = h[b, i] if ok else 1.0
         _assemble_lanes(hl, q, Kmat, inv_hl, abl, yl)
         _cholesky_lanes(abl, dinvl, bad)
         _solve_lanes(abl, dinvl, yl)
         for s in range(L):
             b = b0 + s
-            if not good[s] or bad[s] != 0.0:
+            if bad[s] != 0.0:
                 out[:, b] = np.nan
                 failed += 1
                 continue

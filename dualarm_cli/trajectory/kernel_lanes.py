@@ -83,13 +83,13 @@ def _assemble_lanes(hl, q, K1, inv_h, ab, y):  # pragma: no cover
 def _cholesky_lanes(ab, dinv, bad):  # pragma: no cover
     """In-place upper banded Cholesky of every lane, as :func:`.kernel_band._cholesky`.
 
-    ``bad[lane]`` is set to 1.0 for a system that is not positive definite (a pivot not
-    > 0), whose pivot is then replaced by 1: that lane's factors are meaningless, the
-    others are unaffected. The updates of the last three pivots reach only the zero
-    padding columns, which they leave zero.
+    ``bad[lane]`` (set by the caller: 0.0, or 1.0 for a lane already known bad) becomes
+    1.0 for a system that is not positive definite (a pivot not > 0), whose pivot is then
+    replaced by 1: that lane's factors are meaningless, the others are unaffected. The
+    updates of the last three pivots reach only the zero padding columns, which they leave
+    zero.
     """
     N, L = dinv.shape
-    bad[:] = 0.0
     for jj in range(N):
         for s in range(L):
             ajj = ab[3, jj, s]
