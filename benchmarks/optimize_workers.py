@@ -1,7 +1,7 @@
 """Bench rows of the optimize section: a worker's first trial.
 
 * The first improved-GA trial in a worker process forked from a parent that loaded the
-  compiled kernels first (:func:`dualarm_cli.trajectory.kernel_api.warm`, what
+  compiled kernels first (:func:`dualarm_cli.stages.trials.warm_kernels`, what
   :func:`dualarm_cli.stages.trials.run_trials` does before its local pool starts),
   against its later trials in that worker, and the same in a worker forked from a parent
   that had not (the kernels loaded by the worker's first trial). CPU seconds of the
@@ -30,7 +30,7 @@ from dualarm_cli.optimize.params import GAParams
 from dualarm_cli.optimize.result import Bounds
 from dualarm_cli.runtime.parallel import fork_context
 from dualarm_cli.stages.plan import compute_plan
-from dualarm_cli.trajectory import kernel_api
+from dualarm_cli.stages.trials import warm_kernels
 from dualarm_cli.trajectory.fitness import make_fitness
 
 Q = compute_plan(PlanStageConfig()).waypoints.q_left
@@ -45,7 +45,7 @@ def trials(n):
 
 if __name__ == "__main__":
     if sys.argv[1] == "warm":
-        kernel_api.warm(gradient=True)
+        warm_kernels()
     with ProcessPoolExecutor(1, mp_context=fork_context()) as ex:
         print(*ex.submit(trials, int(sys.argv[2])).result())
 """

@@ -53,7 +53,7 @@ def _identity(u: np.ndarray) -> np.ndarray:
 
 
 def _with(pop: np.ndarray, rows: np.ndarray, cols: np.ndarray, values: np.ndarray):
-    out = pop[rows].copy()
+    out = pop[rows]  # fancy indexing: already a copy
     out[np.arange(len(rows)), cols] = values
     return out
 
@@ -153,7 +153,9 @@ def _printed(fitness, pop, f, rows, cols, x, lo, hi, iterations, step, early_sto
     best_x, best_f = x.copy(), f.copy()
     seen_x, seen_f = [x], [fx]
     active = np.ones(N, bool)
-    f_plus = fitness(_with(pop, rows, cols, x + step))
+    base = pop[rows]  # every candidate below is a copy of its row with one gene set
+    every = np.arange(N)
+    f_plus = fitness(_with(base, every, cols, x + step))
     for it in range(iterations):
         with np.errstate(divide="ignore", invalid="ignore"):
             x_new = x - fx / ((f_plus - fx) / step)
@@ -165,17 +167,16 @@ def _printed(fitness, pop, f, rows, cols, x, lo, hi, iterations, step, early_sto
         todo = np.flatnonzero(np.isnan(f_new))
         last = it + 1 == iterations
         if not early_stop and not last:
-            both = fitness(
-                np.vstack(
-                    [
-                        _with(pop, todo, cols[todo], x_new[todo]),
-                        _with(pop, rows, cols, x_new + step),
-                    ]
-                )
+            # one batch: the new iterates still to evaluate, then every iterate + δ
+            k = len(todo)
+            batch = np.concatenate([base[todo], base])
+            batch[np.arange(k + N), np.concatenate([cols[todo], cols])] = np.concatenate(
+                [x_new[todo], x_new + step]
             )
-            f_new[todo], f_plus = both[: len(todo)], both[len(todo) :]
+            both = fitness(batch)
+            f_new[todo], f_plus = both[:k], both[k:]
         elif len(todo):
-            f_new[todo] = fitness(_with(pop, todo, cols[todo], x_new[todo]))
+            f_new[todo] = fitness(_with(base, todo, cols[todo], x_new[todo]))
         better = f_new < best_f
         best_x[better], best_f[better] = x_new[better], f_new[better]
         seen_x.append(x_new)
@@ -187,7 +188,7 @@ def _printed(fitness, pop, f, rows, cols, x, lo, hi, iterations, step, early_sto
             if len(idx) == 0:
                 break
             f_plus = np.full(N, np.nan)
-            f_plus[idx] = fitness(_with(pop, rows[idx], cols[idx], x[idx] + step))
+            f_plus[idx] = fitness(_with(base, idx, cols[idx], x[idx] + step))
     return best_x, best_f
 
 

@@ -15,6 +15,7 @@ import math
 import numpy as np
 
 from dualarm_cli.optimize.result import Bounds
+from dualarm_cli.runtime.kernel_switch import use_numba
 
 
 def roulette(f: np.ndarray, rng: np.random.Generator) -> np.ndarray:
@@ -24,7 +25,26 @@ def roulette(f: np.ndarray, rng: np.random.Generator) -> np.ndarray:
 
 
 def tournament(f: np.ndarray, max_copies: int, rng: np.random.Generator) -> np.ndarray:
-    """Binary tournament: N winners of random pairs, each candidate copied ≤ ``max_copies``."""
+    """Binary tournament: N winners of random pairs, each candidate copied ≤ ``max_copies``.
+
+    Compiled (:mod:`.operators_kernel`, the same draws and winners) unless
+    ``DUALARM_KERNEL=numpy``; :func:`tournament_reference` is the definition.
+    """
+    if use_numba() and isinstance(rng, np.random.Generator):
+        from dualarm_cli.optimize.operators_kernel import tournament_compiled
+
+        return tournament_compiled(np.ascontiguousarray(f, float), int(max_copies), rng)
+    return tournament_reference(f, max_copies, rng)
+
+
+def warm() -> None:
+    """Loads the compiled tournament, as :func:`dualarm_cli.trajectory.kernel_api.warm` the
+    fitness, so that workers forked afterwards have it ready."""
+    tournament(np.zeros(2), 1, np.random.default_rng(0))
+
+
+def tournament_reference(f: np.ndarray, max_copies: int, rng: np.random.Generator) -> np.ndarray:
+    """:func:`tournament` in Python: each slot draws two distinct eligible candidates."""
     n = len(f)
     copies = np.zeros(n, int)
     out = np.empty(n, int)

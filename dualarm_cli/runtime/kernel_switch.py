@@ -8,6 +8,7 @@ fitness, the barrier-Lyapunov PD step, the simulation step): ``numba`` (the defa
 from __future__ import annotations
 
 import os
+from functools import lru_cache
 
 from dualarm_cli.errors import ModelError
 
@@ -22,7 +23,13 @@ def requested_backend() -> str:
     Raises:
         ModelError: The variable names neither ``numba`` nor ``numpy``.
     """
-    name = os.environ.get(ENV, "numba").strip().lower() or "numba"
+    return _backend(os.environ.get(ENV))
+
+
+@lru_cache(maxsize=16)
+def _backend(raw: str | None) -> str:
+    # Held per raw value: the fitness asks on every call, and a changed variable is a new key.
+    name = (raw or "numba").strip().lower() or "numba"
     if name not in BACKENDS:
         raise ModelError(f"{ENV}={name!r} is not a kernel backend; backends are: numba, numpy")
     return name

@@ -33,6 +33,7 @@ import numpy as np
 
 from dualarm_cli import paper
 from dualarm_cli.errors import DualarmError
+from dualarm_cli.optimize import operators
 from dualarm_cli.optimize.feasible import FeasibleResult, make_feasible
 from dualarm_cli.optimize.result import Bounds, OptimizerResult
 from dualarm_cli.plugins import registry
@@ -220,6 +221,13 @@ def _run(task: TrialTask) -> TrialOutcome:
     return run_trial(task)
 
 
+def warm_kernels() -> None:
+    """Loads the compiled kernels a trial calls (fitness, gradient, tournament) in this
+    process, from numba's disk cache, and makes their first calls."""
+    kernel_api.warm(gradient=True)
+    operators.warm()
+
+
 @contextmanager
 def _executor(executor: Executor | None, jobs: int, scheduler: str | None) -> Iterator[Executor]:
     if executor is not None:
@@ -228,6 +236,6 @@ def _executor(executor: Executor | None, jobs: int, scheduler: str | None) -> It
     if jobs > 1 and not scheduler:
         # local workers are forked from this process: loaded here once, the compiled
         # kernels are theirs from the start instead of each worker's first trial loading them
-        kernel_api.warm(gradient=True)
+        warm_kernels()
     with open_executor(jobs, scheduler) as ex:
         yield ex

@@ -5,8 +5,10 @@ compiled pass per interval vector: assemble, factor and solve the knot system of
 moving joints (:mod:`.kernel_band`; for a batch many systems side by side,
 :mod:`.kernel_lanes`), then sample v and a at the K fixed fractions of every
 piece and jerk at the 3 Gauss–Legendre nodes, and form ``f = w1 t_f² + w2 S2 + n Pv + m Pa``
-of eq (9): the ≈ 25 k floating-point operations of one evaluation and no NumPy
-temporaries. No fastmath; the results differ from the reference by rounding only
+of eq (9), with no NumPy temporaries. A piece whose velocity (acceleration) cannot reach
+its limit by the convex hull of its Bernstein coefficients has a penalty of exactly 0 and
+is not sampled (:func:`_hull_bounds`): on a GA trial's populations, nearly every piece.
+No fastmath; the results differ from the reference by rounding only
 (BLAS/LAPACK sum in their own order): ≈ 1e-14 relative, tested to 1e-12. Loops may be
 rearranged, but each value keeps its operations and their order: the GA trials behind the
 committed tables follow the fitness to the last bit
@@ -104,6 +106,58 @@ def _sample_penalty(C, basis, limit, acc):  # pragma: no cover
 
 
 @kernel
+def _hull_bounds(C, inv_r, bound_v, bound_a):  # pragma: no cover
+    """Per column r, bounds of the piece's |velocity| and |acceleration| over the whole piece.
+
+    ``Σ_m C[m, r] basis_m(s)`` is the velocity (C = ũ / h); its Bernstein coefficients on
+    [0, 1] follow from the Hermite data, ``d = (C2, C2 + C4/4, 5 (C1 − C0) − 2 (C2 + C3)
+    + (C5 − C4)/4, C3 − C5/4, C3)``, those of the acceleration are ``4 Δd / h``, and by the
+    convex hull property each |derivative| ≤ max |coefficient|. ``1e-9 Σ_m |C[m, r]|`` (/ h)
+    is added, far above the rounding of both the bound and a sample (≈ 1e-15 Σ |C|). No
+    branches: the loop vectorizes.
+    """
+    for r in range(C.shape[1]):
+        c0, c1, c2, c3, c4, c5 = C[0, r], C[1, r], C[2, r], C[3, r], C[4, r], C[5, r]
+        d1, d3 = c2 + 0.25 * c4, c3 - 0.25 * c5
+        d2 = 5.0 * (c1 - c0) - 2.0 * (c2 + c3) + 0.25 * (c5 - c4)
+        slack = 1e-9 * (abs(c0) + abs(c1) + abs(c2) + abs(c3) + abs(c4) + abs(c5))
+        top_v = max(max(abs(c2), abs(d1)), max(max(abs(d2), abs(d3)), abs(c3)))
+        top_a = max(max(abs(d1 - c2), abs(d2 - d1)), max(abs(d3 - d2), abs(c3 - d3)))
+        bound_v[r] = top_v + slack
+        bound_a[r] = (4.0 * top_a + slack) * inv_r[r]
+
+
+@kernel
+def _penalty_where_needed(C, basis, limit, acc, bound, spare, index):  # pragma: no cover
+    """:func:`_sample_penalty` of the columns whose piece may cross ``limit``; 0 elsewhere.
+
+    A column whose hull bound (:func:`_hull_bounds`, ``bound`` (R,)) is below the limit has
+    every sample within it, i.e. a penalty of exactly 0, the value the sampling would give.
+    The others are copied side by side into ``spare`` (their C as a contiguous (6, m)
+    block, then their penalties) and sampled as before, with the same operations in the
+    same order: the same bits, at a small part of the cost (most pieces are far inside
+    the limits).
+    """
+    R = C.shape[1]
+    m = 0
+    for r in range(R):
+        acc[r] = 0.0
+        if not bound[r] < limit:  # NaN and inf included: sampled
+            index[m] = r
+            m += 1
+    if m == 0:
+        return
+    block = spare[: 6 * m].reshape((6, m))
+    for k in range(6):
+        for t in range(m):
+            block[k, t] = C[k, index[t]]
+    part = spare[6 * R : 6 * R + m]
+    _sample_penalty(block, basis, limit, part)
+    for t in range(m):
+        acc[index[t]] = part[t]
+
+
+@kernel
 def _scale_columns(C, factor):  # pragma: no cover
     """``C[m, r] *= factor[r]``: one more 1/h, i.e. one derivative order up."""
     for m in range(6):
@@ -113,13 +167,13 @@ def _scale_columns(C, factor):  # pragma: no cover
 
 @kernel
 def _row_parts(
-    hb, inv_h0, knots, qt, tables, scalars, program, work, stack, out, b
+    hb, inv_h0, knots, qt, tables, scalars, program, work, stack, spare, index, out, b
 ):  # pragma: no cover
     """Eq (9) and its parts of one interval vector from its solved knot values.
 
     ``knots`` (2J, n + 1): v (rows j) and a (rows J + j) of joint j at knots 0..n;
-    ``inv_h0`` (n,) = 1/h; ``work`` (10, J·n) and ``stack`` scratch; ``out[:, b]``
-    receives (f, t_f, S2, Pv, Pa).
+    ``inv_h0`` (n,) = 1/h; ``work`` (10, J·n), ``stack``, ``spare`` (9 J·n) and ``index``
+    (J·n,) scratch; ``out[:, b]`` receives (f, t_f, S2, Pv, Pa).
     """
     n = hb.shape[0]
     J = qt.shape[0]
@@ -143,9 +197,12 @@ def _row_parts(
             C[4, r] = hh * knots[J + j, i] * inv
             C[5, r] = hh * knots[J + j, i + 1] * inv
             inv_r[r] = inv
-    _sample_penalty(C, bv, scalars[VMAX], acc_v)
+    R = n * J
+    bound_v, bound_a = spare[7 * R : 8 * R], spare[8 * R :]
+    _hull_bounds(C, inv_r, bound_v, bound_a)
+    _penalty_where_needed(C, bv, scalars[VMAX], acc_v, bound_v, spare, index)
     _scale_columns(C, inv_r)
-    _sample_penalty(C, ba, scalars[AMAX], acc_a)
+    _penalty_where_needed(C, ba, scalars[AMAX], acc_a, bound_a, spare, index)
     _scale_columns(C, inv_r)
     jr[:] = 0.0
     for g in range(3):
@@ -210,6 +267,8 @@ def _fitness_rows(h, q, tables, scalars, program, out):  # pragma: no cover
     knots = np.zeros((2 * J, n + 1))  # v, a of joint j at knots 0..n (rows j, J + j)
     qt = np.ascontiguousarray(q.T)
     work = np.empty((10, n * J))
+    spare = np.empty(9 * n * J)
+    index = np.empty(n * J, np.int64)
     stack = np.empty(program.shape[0] + 1)
     if B == 1:
         inv_h = np.empty((4, n))
@@ -230,7 +289,9 @@ def _fitness_rows(h, q, tables, scalars, program, out):  # pragma: no cover
                 knots[j, i + 1] = y[2 * i, j]
                 knots[J + j, i + 1] = y[2 * i + 1, j]
         # B − 1 (= 0) rather than a literal 0, which numba would compile as a second signature
-        _row_parts(hb, inv_h[0], knots, qt, tables, scalars, program, work, stack, out, B - 1)
+        _row_parts(
+            hb, inv_h[0], knots, qt, tables, scalars, program, work, stack, spare, index, out, B - 1
+        )
         return 0
     inv0 = np.empty(n)
     failed = 0
@@ -264,5 +325,7 @@ def _fitness_rows(h, q, tables, scalars, program, out):  # pragma: no cover
                     knots[J + j, i + 1] = yl[2 * i + 1 + PAD, j, s]
             for i in range(n):  # contiguous, as on the one-row path: one compiled _row_parts
                 inv0[i] = inv_hl[0, i, s]
-            _row_parts(h[b], inv0, knots, qt, tables, scalars, program, work, stack, out, b)
+            _row_parts(
+                h[b], inv0, knots, qt, tables, scalars, program, work, stack, spare, index, out, b
+            )
     return failed

@@ -13,38 +13,76 @@ from dualarm_cli.optimize.result import Bounds
 BOUNDS = Bounds.uniform(8, 0.05, 1.0)
 
 
+def _compiled(f, max_copies, rng):
+    from dualarm_cli.optimize.operators_kernel import tournament_compiled
+
+    return tournament_compiled(np.asarray(f, float), max_copies, rng)
+
+
+#: The Python definition and the compiled tournament: every property is checked on both.
+TOURNAMENTS = pytest.mark.parametrize("tournament", [op.tournament_reference, _compiled])
+
+
+@TOURNAMENTS
 @settings(max_examples=30, deadline=None)
 @given(seed=st.integers(0, 2**31 - 1), copies=st.integers(1, 3))
-def test_tournament_caps_copies(seed, copies):
+def test_tournament_caps_copies(tournament, seed, copies):
     rng = np.random.default_rng(seed)
     f = rng.random(30)
-    sel = op.tournament(f, copies, rng)
+    sel = tournament(f, copies, rng)
     assert len(sel) == 30 and np.bincount(sel).max() <= copies
 
 
-def test_tournament_prefers_better():
+@TOURNAMENTS
+def test_tournament_prefers_better(tournament):
     rng = np.random.default_rng(0)
     f = np.arange(30.0)
-    assert np.mean(op.tournament(f, 2, rng)) < 14.5
+    assert np.mean(tournament(f, 2, rng)) < 14.5
 
 
-def test_tournament_first_slot_is_a_uniform_pair():
+@TOURNAMENTS
+def test_tournament_first_slot_is_a_uniform_pair(tournament):
     """Before any cap binds, a binary tournament of two distinct uniform candidates picks
     the candidate of rank r (0 best) with probability 2 (n − 1 − r) / (n (n − 1))."""
     n, draws, rng = 6, 10000, np.random.default_rng(3)
     f = np.arange(float(n))
-    first = [op.tournament(f, 2, rng)[0] for _ in range(draws)]
+    first = [tournament(f, 2, rng)[0] for _ in range(draws)]
     freq = np.bincount(first, minlength=n) / draws
     expect = 2 * (n - 1 - np.arange(n)) / (n * (n - 1))
     sigma = np.sqrt(expect * (1 - expect) / draws)
     assert np.all(np.abs(freq - expect) <= 4 * sigma + 1e-12)
 
 
-def test_tournament_fills_every_slot_from_the_last_eligible():
+@TOURNAMENTS
+def test_tournament_fills_every_slot_from_the_last_eligible(tournament):
     """With a cap of 1 the N slots are a permutation: the last slot takes the one left."""
     for s in range(50):
-        sel = op.tournament(np.random.default_rng(s).random(7), 1, np.random.default_rng(s))
+        sel = tournament(np.random.default_rng(s).random(7), 1, np.random.default_rng(s))
         assert sorted(sel) == list(range(7))
+
+
+def test_the_compiled_tournament_draws_numpys_numbers():
+    """Same winners and the generator left in the same state as the Python definition, on
+    populations of 2–40 with ties, NaN and caps 1–3 (the GA's random stream is unchanged)."""
+    for s in range(1500):
+        g = np.random.default_rng(s)
+        n, cap = int(g.integers(2, 41)), int(g.integers(1, 4))
+        f = g.random(n)
+        if s % 3 == 0:
+            f = np.round(4 * f)  # ties: the first of the pair wins
+        if s % 7 == 0:
+            f[g.integers(0, n)] = np.nan
+        r1, r2 = np.random.default_rng(s + 10**6), np.random.default_rng(s + 10**6)
+        assert np.array_equal(op.tournament_reference(f, cap, r1), _compiled(f, cap, r2)), s
+        assert r1.bit_generator.state == r2.bit_generator.state, s
+
+
+def test_tournament_follows_the_backend_switch(monkeypatch):
+    f = np.random.default_rng(0).random(30)
+    for backend in ("numba", "numpy"):
+        monkeypatch.setenv("DUALARM_KERNEL", backend)
+        got = op.tournament(f, 2, np.random.default_rng(4))
+        assert np.array_equal(got, op.tournament_reference(f, 2, np.random.default_rng(4)))
 
 
 def test_arithmetic_crossover_eq10():
