@@ -24,6 +24,7 @@ import numpy as np
 
 from dualarm_cli import numerics
 from dualarm_cli.optimize.result import BatchFitness, Bounds
+from dualarm_cli.runtime.kernel_switch import use_numba
 
 
 def select_features(pop: np.ndarray, p1: float, p2: float, rng: np.random.Generator):
@@ -148,6 +149,8 @@ def _printed(fitness, pop, f, rows, cols, x, lo, hi, iterations, step, early_sto
     best is left where it is (its derivative is not computed, its point is a revisit):
     there the next derivatives wait for this iteration's values.
     """
+    if not early_stop and use_numba():
+        return _printed_compiled(fitness, pop, f, rows, cols, x, lo, hi, iterations, step)
     N = len(rows)
     fx = f.copy()
     best_x, best_f = x.copy(), f.copy()
@@ -189,6 +192,47 @@ def _printed(fitness, pop, f, rows, cols, x, lo, hi, iterations, step, early_sto
                 break
             f_plus = np.full(N, np.nan)
             f_plus[idx] = fitness(_with(base, idx, cols[idx], x[idx] + step))
+    return best_x, best_f
+
+
+def warm() -> None:
+    """Loads the compiled bookkeeping of :func:`_printed` (one pass on a two-gene toy
+    problem), so that workers forked afterwards have it ready; nothing on NumPy."""
+    if use_numba():
+        pop = np.full((2, 2), 0.5)
+        box = Bounds.uniform(2, 0.1, 1.0)
+        newton_pass(lambda p: np.sum(p * p, axis=1), pop, np.ones(2), box, 2, (0.5, 1.0),
+                    "printed", 1e-3, np.random.default_rng(0))  # fmt: skip
+
+
+def _printed_compiled(fitness, pop, f, rows, cols, x, lo, hi, iterations, step):
+    """:func:`_printed` without ``early_stop``, each iteration's bookkeeping one compiled
+    call before its batch and one after (:mod:`.newton_kernel`): the same iterates, batches
+    and values."""
+    from dualarm_cli.optimize import newton_kernel
+
+    N = len(rows)
+    base = np.ascontiguousarray(pop[rows], dtype=float)
+    cols = np.ascontiguousarray(cols, dtype=np.int64)
+    lo, hi = np.ascontiguousarray(lo, dtype=float), np.ascontiguousarray(hi, dtype=float)
+    seen_x, seen_f = np.empty((iterations + 1, N)), np.empty((iterations + 1, N))
+    seen_x[0], seen_f[0] = x, f
+    best_x, best_f = seen_x[0].copy(), seen_f[0].copy()
+    f_plus = np.array(fitness(_with(base, np.arange(N), cols, x + step)), dtype=float)
+    todo = np.empty(N, np.int64)
+    for it in range(iterations):
+        plus = it + 1 < iterations
+        batch = np.empty((2 * N if plus else N, base.shape[1]))  # new each time: the
+        # fitness may keep what it is given
+        k = newton_kernel.step(
+            seen_x[it], seen_f[it], f_plus, step, lo, hi, seen_x, seen_f, it + 1, base, cols,
+            plus, seen_x[it + 1], seen_f[it + 1], todo, batch,
+        )  # fmt: skip
+        m = k + N if plus else k
+        values = np.ascontiguousarray(fitness(batch[:m]), dtype=float) if m else np.empty(0)
+        newton_kernel.take(
+            values, k, todo, plus, seen_x[it + 1], seen_f[it + 1], f_plus, best_x, best_f
+        )
     return best_x, best_f
 
 

@@ -33,7 +33,7 @@ import numpy as np
 
 from dualarm_cli import paper
 from dualarm_cli.errors import DualarmError
-from dualarm_cli.optimize import operators
+from dualarm_cli.optimize import newton, operators
 from dualarm_cli.optimize.feasible import FeasibleResult, make_feasible
 from dualarm_cli.optimize.result import Bounds, OptimizerResult
 from dualarm_cli.plugins import registry
@@ -222,10 +222,12 @@ def _run(task: TrialTask) -> TrialOutcome:
 
 
 def warm_kernels() -> None:
-    """Loads the compiled kernels a trial calls (fitness, gradient, tournament) in this
-    process, from numba's disk cache, and makes their first calls."""
+    """Loads the compiled kernels a trial calls (fitness, gradient, tournament, the Newton
+    pass's bookkeeping) in this process, from numba's disk cache, and makes their first
+    calls."""
     kernel_api.warm(gradient=True)
     operators.warm()
+    newton.warm()
 
 
 @contextmanager

@@ -75,3 +75,46 @@ def test_zero_iterations_is_identity():
         np.random.default_rng(0),
     )
     assert out is pop
+
+
+def _records(fitness):
+    """``fitness`` that also records every batch it is given (a copy)."""
+    seen = []
+
+    def f(pop):
+        seen.append(np.array(pop, copy=True))
+        return fitness(pop)
+
+    return f, seen
+
+
+def _plateaus(x):
+    """Flat where the genes sum to less than 2.5 (zero forward differences: non-finite
+    steps), steep above (steps to the bounds: revisits)."""
+    x = np.atleast_2d(x)
+    return 1.0 + 50.0 * np.maximum(np.sum(x, axis=1) - 2.5, 0.0) ** 2
+
+
+def test_the_compiled_printed_pass_equals_the_numpy_one(monkeypatch):
+    """Same iterates, batches (in order, row for row) and results, to the last bit, with
+    the compiled bookkeeping of each iteration and with NumPy's; k = 1–5 iterations."""
+    b = Bounds.uniform(6, 0.05, 1.0)
+    for seed in range(40):
+        rng = np.random.default_rng(seed)
+        pop = b.sample(rng, int(rng.integers(1, 31)))
+        k = int(rng.integers(1, 6))
+        step = [1e-6, 1e-3, 0.3][seed % 3]
+        fitness = [quadratic, _plateaus][seed % 2]
+        out = {}
+        for backend in ("numba", "numpy"):
+            monkeypatch.setenv("DUALARM_KERNEL", backend)
+            rec, batches = _records(fitness)
+            new, fn = newton_pass(
+                rec, pop, fitness(pop), b, k, (0.3, 0.6), "printed", step,
+                np.random.default_rng(seed),
+            )  # fmt: skip
+            out[backend] = (new, fn, batches)
+        (n1, f1, b1), (n2, f2, b2) = out["numba"], out["numpy"]
+        assert np.array_equal(n1, n2) and np.array_equal(f1, f2), seed
+        assert len(b1) == len(b2), seed
+        assert all(np.array_equal(p, q) for p, q in zip(b1, b2, strict=True)), seed

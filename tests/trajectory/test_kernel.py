@@ -189,10 +189,12 @@ from dualarm_cli.runtime.parallel import fork_context
 from dualarm_cli.stages.trials import warm_kernels
 warm_kernels()
 def loaded():
+    from dualarm_cli.optimize import newton_kernel
     from dualarm_cli.optimize.operators_kernel import tournament_compiled
     from dualarm_cli.trajectory.kernel import _fitness_rows
     from dualarm_cli.trajectory.kernel_gradient import _value_gradient_rows
-    kernels = (_fitness_rows, _value_gradient_rows, tournament_compiled)
+    kernels = (_fitness_rows, _value_gradient_rows, tournament_compiled, newton_kernel.step,
+               newton_kernel.take)
     return tuple(len(k.signatures) for k in kernels)
 if __name__ == "__main__":
     with ProcessPoolExecutor(1, mp_context=fork_context()) as ex:
@@ -202,13 +204,13 @@ if __name__ == "__main__":
 
 def test_warm_loads_the_kernels_for_workers_forked_afterwards(tmp_path):
     """After :func:`stages.trials.warm_kernels` (what a trial pool does before it forks) the
-    fitness, gradient and tournament kernels hold a compiled signature here and in a worker
-    forked afterwards, before any call there."""
+    fitness, gradient, tournament and Newton-pass kernels hold a compiled signature here and
+    in a worker forked afterwards, before any call there."""
     script = tmp_path / "warm.py"
     script.write_text(WARM_CHECK)
     res = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr
-    assert res.stdout.strip() == "(1, 1, 1) (1, 1, 1)"
+    assert res.stdout.strip() == "(1, 1, 1, 1, 1) (1, 1, 1, 1, 1)"
 
 
 def test_warm_does_nothing_on_the_numpy_reference(monkeypatch):
