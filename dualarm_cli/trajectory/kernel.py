@@ -90,8 +90,8 @@ def _pairwise_sum(a, program, stack):  # pragma: no cover
 def _sample_penalty(C, basis, limit, acc):  # pragma: no cover
     """``acc[r] = Σ_k max(|x_rk| − limit, 0)²`` with ``x_rk = Σ_m C[m, r] basis[m, k]``.
 
-    One accumulator per column r leaves no reduction order to keep, so the loop over r
-    vectorizes without fastmath. C (6, R), basis (6, K), acc (R,).
+    One accumulator per column r: no reduction order to keep. C (6, R), basis (6, K),
+    acc (R,).
     """
     acc[:] = 0.0
     for k in range(basis.shape[1]):
@@ -113,8 +113,7 @@ def _hull_bounds(C, inv_r, bound_v, bound_a):  # pragma: no cover
     [0, 1] follow from the Hermite data, ``d = (C2, C2 + C4/4, 5 (C1 − C0) − 2 (C2 + C3)
     + (C5 − C4)/4, C3 − C5/4, C3)``, those of the acceleration are ``4 Δd / h``, and by the
     convex hull property each |derivative| ≤ max |coefficient|. ``1e-9 Σ_m |C[m, r]|`` (/ h)
-    is added, far above the rounding of both the bound and a sample (≈ 1e-15 Σ |C|). No
-    branches: the loop vectorizes.
+    is added, far above the rounding of both the bound and a sample (≈ 1e-15 Σ |C|).
     """
     for r in range(C.shape[1]):
         c0, c1, c2, c3, c4, c5 = C[0, r], C[1, r], C[2, r], C[3, r], C[4, r], C[5, r]

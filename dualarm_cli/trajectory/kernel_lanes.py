@@ -5,8 +5,10 @@ Cholesky waits for the square root and the reciprocal of the one before, each un
 the solves for the last three, so one vector leaves the floating-point units mostly idle.
 The GA evaluates whole populations, whose systems are independent: here up to ``LANES``
 of them are stored interleaved (the lane is the last, contiguous axis) and every loop
-runs over the lanes innermost, so that the compiler turns it into vector instructions
-and the chains overlap.
+runs over the lanes innermost, so that the chains of different lanes overlap. The solves
+compile to vector instructions; the factorization's loop, with its many accesses into one
+band array that the compiler cannot prove disjoint, stays scalar code (numba's
+``inspect_asm``), whose out-of-order execution still overlaps the independent lanes.
 
 Each element gets exactly the operations of :mod:`.kernel_band` (LAPACK ``pbtf2`` and
 ``tbsv``) in their order; only independent lanes are computed together, so the fitness
@@ -93,7 +95,7 @@ def _cholesky_lanes(ab, dinv, bad):  # pragma: no cover
     for jj in range(N):
         for s in range(L):
             ajj = ab[3, jj, s]
-            ok = ajj > 0.0  # selects, not branches: the loop stays vector code
+            ok = ajj > 0.0  # selects, not branches
             bad[s] = bad[s] if ok else 1.0
             ajj = np.sqrt(ajj if ok else 1.0)
             rinv = 1.0 / ajj
