@@ -77,6 +77,15 @@ def test_the_compiled_tournament_draws_numpys_numbers():
         assert r1.bit_generator.state == r2.bit_generator.state, s
 
 
+@pytest.mark.parametrize("bits", [np.random.Philox, np.random.SFC64, np.random.MT19937])
+def test_the_compiled_tournament_draws_numpys_numbers_from_other_bit_generators(bits):
+    for s in range(100):
+        f = np.random.default_rng(s).random(30)
+        r1, r2 = np.random.Generator(bits(s)), np.random.Generator(bits(s))
+        assert np.array_equal(op.tournament_reference(f, 2, r1), _compiled(f, 2, r2)), s
+        assert r1.random() == r2.random(), s
+
+
 def test_tournament_follows_the_backend_switch(monkeypatch):
     f = np.random.default_rng(0).random(30)
     for backend in ("numba", "numpy"):
