@@ -39,10 +39,13 @@ from dualarm_cli.optimize.result import Bounds, OptimizerResult
 from dualarm_cli.plugins import registry
 from dualarm_cli.plugins.optimizer_call import call_optimizer
 from dualarm_cli.runtime.cache import CacheKey, ResultCache, make_key
+from dualarm_cli.runtime.kernel_switch import use_numba
 from dualarm_cli.runtime.parallel import (
     InlineExecutor,
     check_scheduler,
     completed,
+    fork_context,
+    ignore_interrupts,
     one_blas_thread,
     open_executor,
 )
@@ -224,10 +227,32 @@ def _run(task: TrialTask) -> TrialOutcome:
 def warm_kernels() -> None:
     """Loads the compiled kernels a trial calls (fitness, gradient, tournament, the Newton
     pass's bookkeeping) in this process, from numba's disk cache, and makes their first
-    calls."""
-    kernel_api.warm(gradient=True)
+    calls.
+
+    After an install the cache is empty and each kernel compiles, the fitness longest: a
+    forked helper compiles the others meanwhile (each writes its own cache entries), and
+    this process then loads them, or compiles what the helper could not.
+    """
+    if not use_numba():
+        return
+    helper = fork_context().Process(target=_warm_helper, daemon=True)
+    helper.start()
+    try:
+        kernel_api.warm()
+    finally:
+        helper.join()
+    _warm_all_but_the_fitness()
+
+
+def _warm_all_but_the_fitness() -> None:
+    kernel_api.warm(gradient=True, fitness=False)
     operators.warm()
     newton.warm()
+
+
+def _warm_helper() -> None:
+    ignore_interrupts()  # Ctrl-C is the parent's
+    _warm_all_but_the_fitness()
 
 
 @contextmanager

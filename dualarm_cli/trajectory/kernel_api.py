@@ -65,20 +65,24 @@ def _kernels():
     return _fitness_rows, _value_gradient_rows
 
 
-def warm(gradient: bool = False) -> None:
+def warm(gradient: bool = False, fitness: bool = True) -> None:
     """Loads the compiled fitness (and gradient) from numba's disk cache and makes their
     first call, on a two-interval spline, so that worker processes forked afterwards
     inherit them ready and their first trial pays no loading (nothing with the NumPy
-    reference)."""
+    reference). ``fitness=False`` leaves the fitness kernel alone (the gradient's warm-up
+    calls its kernel directly): two processes can then compile the two at once."""
     if not use_numba():
         return
     from dualarm_cli.trajectory.fitness import make_fitness
 
     fit = make_fitness(np.array([[0.0], [0.5], [1.0]]))
     h = np.full((1, 2), 0.5)
-    parts(fit, h)
+    if fitness:
+        parts(fit, h)
     if gradient:
-        value_and_gradient(fit, h)
+        _, value_gradient_rows = _kernels()
+        k = fit.kernel_inputs  # the argument types of value_and_gradient's call
+        value_gradient_rows(h, k.q, k.tables, k.scalars, k.program, np.empty(h.shape))
 
 
 def inputs(q_moving: np.ndarray, basis: tuple[np.ndarray, ...], cfg) -> KernelInputs:

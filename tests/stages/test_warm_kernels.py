@@ -1,0 +1,39 @@
+"""What a trial pool loads before it forks (``stages.trials.warm_kernels``): on an empty
+numba cache a forked helper compiles every kernel but the fitness, which this process
+compiles meanwhile, and this process then loads the helper's work instead of compiling it."""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+
+import pytest
+
+SCRIPT = """
+from dualarm_cli.stages import trials
+from dualarm_cli.trajectory import kernel_api
+
+real = kernel_api.warm
+def warm(gradient=False, fitness=True):  # the fitness's own compile left out: seconds
+    if gradient or not fitness:
+        real(gradient, fitness)
+kernel_api.warm = warm
+trials.warm_kernels()
+from dualarm_cli.optimize import newton_kernel
+from dualarm_cli.optimize.operators_kernel import tournament_compiled
+from dualarm_cli.trajectory.kernel_gradient import _value_gradient_rows
+for k in (_value_gradient_rows, tournament_compiled, newton_kernel.step, newton_kernel.take):
+    print(sum(k.stats.cache_hits.values()), sum(k.stats.cache_misses.values()))
+"""
+
+
+@pytest.mark.heavy
+def test_the_parent_loads_what_the_helper_compiled(tmp_path):
+    env = {**os.environ, "NUMBA_CACHE_DIR": str(tmp_path / "numba"), "DUALARM_KERNEL": "numba"}
+    res = subprocess.run(
+        [sys.executable, "-c", SCRIPT], capture_output=True, text=True, timeout=600, env=env
+    )
+    assert res.returncode == 0, res.stderr
+    # each kernel: one load from the disk cache here, no compile here
+    assert res.stdout.split() == ["1", "0"] * 4, res.stdout
