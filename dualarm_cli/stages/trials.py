@@ -239,6 +239,9 @@ def warm_kernels() -> None:
     helper.start()
     try:
         kernel_api.warm()
+    except BaseException:  # Ctrl-C (or a failure) here: no compile left running behind it
+        helper.kill()
+        raise
     finally:
         helper.join()
     _warm_all_but_the_fitness()

@@ -37,3 +37,23 @@ def test_the_parent_loads_what_the_helper_compiled(tmp_path):
     assert res.returncode == 0, res.stderr
     # each kernel: one load from the disk cache here, no compile here
     assert res.stdout.split() == ["1", "0"] * 4, res.stdout
+
+
+def test_an_interrupted_warm_up_stops_its_helper_at_once(monkeypatch):
+    """Ctrl-C while the fitness compiles: the helper (here one that would take 60 s) is
+    stopped, not waited for."""
+    import time
+
+    from dualarm_cli.stages import trials
+    from dualarm_cli.trajectory import kernel_api
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setenv("DUALARM_KERNEL", "numba")
+    monkeypatch.setattr(trials, "_warm_all_but_the_fitness", lambda: time.sleep(60))
+    monkeypatch.setattr(kernel_api, "warm", interrupted)
+    started = time.monotonic()
+    with pytest.raises(KeyboardInterrupt):
+        trials.warm_kernels()
+    assert time.monotonic() - started < 10
