@@ -63,6 +63,16 @@ def _compile(func: Callable, options: dict) -> Callable:
     return dispatcher
 
 
+def on_disk(dispatcher) -> bool:
+    """Whether numba's disk cache holds an index for this kernel (written by an earlier
+    compile in any process; a stale one is still recompiled on the kernel's first call).
+    ``False`` where the numba version keeps its cache differently."""
+    index = getattr(
+        getattr(getattr(dispatcher, "_cache", None), "_cache_file", None), "_index_path", None
+    )
+    return index is not None and Path(index).is_file()
+
+
 @cache
 def _folder_stamp(folder: Path) -> tuple:
     """(name, mtime, size) of every ``.py`` file in ``folder``, sorted; read once per

@@ -231,20 +231,37 @@ def warm_kernels() -> None:
 
     After an install the cache is empty and each kernel compiles, the fitness longest: a
     forked helper compiles the others meanwhile (each writes its own cache entries), and
-    this process then loads them, or compiles what the helper could not.
+    this process then loads them, or compiles what the helper could not. With the others
+    on disk already (every later start) there is no helper: loading them takes
+    milliseconds.
     """
     if not use_numba():
         return
-    helper = fork_context().Process(target=_warm_helper, daemon=True)
-    helper.start()
+    from dualarm_cli.runtime.jit import on_disk  # numba, from here on
+
+    helper = None
+    if not all(on_disk(k) for k in _all_but_the_fitness()):
+        helper = fork_context().Process(target=_warm_helper, daemon=True)
+        helper.start()
     try:
         kernel_api.warm()
     except BaseException:  # Ctrl-C (or a failure) here: no compile left running behind it
-        helper.kill()
+        if helper is not None:
+            helper.kill()
         raise
     finally:
-        helper.join()
+        if helper is not None:
+            helper.join()
     _warm_all_but_the_fitness()
+
+
+def _all_but_the_fitness() -> tuple:
+    """The compiled kernels :func:`_warm_all_but_the_fitness` loads."""
+    from dualarm_cli.optimize import newton_kernel
+    from dualarm_cli.optimize.operators_kernel import tournament_compiled
+    from dualarm_cli.trajectory.kernel_gradient import _value_gradient_rows
+
+    return _value_gradient_rows, tournament_compiled, newton_kernel.step, newton_kernel.take
 
 
 def _warm_all_but_the_fitness() -> None:

@@ -50,10 +50,23 @@ def test_an_interrupted_warm_up_stops_its_helper_at_once(monkeypatch):
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
+    from dualarm_cli.runtime import jit
+
     monkeypatch.setenv("DUALARM_KERNEL", "numba")
+    monkeypatch.setattr(jit, "on_disk", lambda kernel: False)  # as after an install
     monkeypatch.setattr(trials, "_warm_all_but_the_fitness", lambda: time.sleep(60))
     monkeypatch.setattr(kernel_api, "warm", interrupted)
     started = time.monotonic()
     with pytest.raises(KeyboardInterrupt):
         trials.warm_kernels()
     assert time.monotonic() - started < 10
+
+
+def test_no_helper_once_the_kernels_are_on_disk(monkeypatch):
+    """Every start after the first: the other kernels load in milliseconds, no fork."""
+    from dualarm_cli.stages import trials
+
+    monkeypatch.setenv("DUALARM_KERNEL", "numba")
+    trials.warm_kernels()  # fills the cache if this process is the first
+    monkeypatch.setattr(trials, "fork_context", lambda: pytest.fail("a helper was started"))
+    trials.warm_kernels()
